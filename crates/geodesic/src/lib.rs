@@ -1,0 +1,20 @@
+//! Geodesic distances on triangle meshes.
+//!
+//! Every method that needs intrinsic distances goes through the [`DistanceSolver`] trait, so a
+//! more accurate solver (fast marching, a later addition) can replace [`Dijkstra`] anywhere:
+//! farthest point sampling, sample distance matrices, welding reports.
+//!
+//! - [`EdgeGraph`]: the mesh's edges with their Euclidean lengths.
+//! - [`Dijkstra`]: exact shortest paths on the edge graph (which overestimate surface geodesics
+//!   by a few percent: paths must follow edges).
+//! - [`farthest_point_sampling`]: Hochbaum–Shmoys / Gonzalez sampling, an r-covering.
+
+mod dijkstra;
+mod farthest_point;
+mod graph;
+mod solver;
+
+pub use dijkstra::{Dijkstra, ShortestPathTree};
+pub use farthest_point::{FarthestPointSamples, FirstSample, farthest_point_sampling};
+pub use graph::EdgeGraph;
+pub use solver::{DistanceSolver, Stop};
