@@ -1,5 +1,6 @@
 //! Dijkstra against a brute-force oracle (Bellman–Ford relaxation) on seeded random graphs,
 //! plus early stops, paths, and farthest point sampling's guarantees.
+#![allow(clippy::needless_range_loop)]
 
 use geodesic::{Dijkstra, DistanceSolver, EdgeGraph, FirstSample, Stop, farthest_point_sampling};
 use mesh::{Mesh, RepairOptions, SplitMix64, read_mesh};
