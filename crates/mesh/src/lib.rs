@@ -10,6 +10,7 @@ pub mod io;
 mod mesh;
 pub mod repair;
 pub mod rng;
+pub mod sampling;
 pub mod vec3;
 
 pub use error::{Location, MeshError, Position};

@@ -10,23 +10,45 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("mesh", &[]),
     ("geodesic", &["mesh"]),
     ("datasets", &["mesh", "geodesic"]),
+    ("eval", &[]),
+    ("descriptors", &["mesh"]),
     ("testdata", &[]),
 ];
 
 /// External crates that belong to the binary alone.
-const BINARY_ONLY: &[&str] = &["clap", "indicatif", "plotters", "toml", "anyhow", "serde_json"];
+const BINARY_ONLY: &[&str] = &[
+    "clap",
+    "indicatif",
+    "plotters",
+    "toml",
+    "anyhow",
+    "serde_json",
+];
 
 #[test]
 fn workspace_dependencies_follow_architecture_md() {
     let output = Command::new(env!("CARGO"))
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo metadata runs");
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let metadata: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let packages = metadata["packages"].as_array().unwrap();
-    let workspace: Vec<&str> = packages.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    let workspace: Vec<&str> = packages
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
     let allowed: BTreeMap<&str, &[&str]> = ALLOWED.iter().copied().collect();
 
     for package in packages {
@@ -40,7 +62,10 @@ fn workspace_dependencies_follow_architecture_md() {
                 continue; // tests may use anything
             }
             if workspace.contains(&dep_name) {
-                assert!(may_use.contains(&dep_name), "'{name}' must not depend on '{dep_name}'");
+                assert!(
+                    may_use.contains(&dep_name),
+                    "'{name}' must not depend on '{dep_name}'"
+                );
             }
             assert!(
                 !BINARY_ONLY.contains(&dep_name),
