@@ -13,7 +13,11 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("eval", &[]),
     ("descriptors", &["mesh"]),
     ("testdata", &[]),
+    ("tisim", &["mesh", "geodesic", "datasets", "descriptors", "eval"]),
 ];
+
+/// The binary: the one crate allowed the outer layer's dependencies.
+const BINARY: &str = "tisim";
 
 /// External crates that belong to the binary alone.
 const BINARY_ONLY: &[&str] = &[
@@ -68,7 +72,7 @@ fn workspace_dependencies_follow_architecture_md() {
                 );
             }
             assert!(
-                !BINARY_ONLY.contains(&dep_name),
+                name == BINARY || !BINARY_ONLY.contains(&dep_name),
                 "'{name}' is a library crate and must not depend on '{dep_name}'"
             );
         }

@@ -1,0 +1,294 @@
+//! Building the experiment's shapes: files found by glob (or the generated world), repaired and
+//! normalised, plus their welded variants.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{
+    ComponentsConfig, Config, DatasetConfig, ScaleConfig, WeldingConfig, class_from_stem,
+    glob_match,
+};
+use crate::progress::Progress;
+use crate::store::{Cache, mesh_hash, sha256_hex};
+
+/// One shape of the experiment, ready for every method.
+#[derive(Debug, Clone)]
+pub struct Shape {
+    /// Unique name.
+    pub name: String,
+    /// Class label (a welded variant has its original's class).
+    pub class: String,
+    /// Whether this is a welded variant.
+    pub welded: bool,
+    /// The preprocessed (and for variants, welded) mesh.
+    pub mesh: mesh::Mesh,
+    /// Hash of `mesh`: the key of everything computed from it.
+    pub hash: String,
+    /// Where it came from: a file path, `generated`, or `weld of NAME`.
+    pub source: String,
+    /// Hash of the input file's bytes (or of the generated mesh).
+    pub input_hash: String,
+    /// The repairs done when reading.
+    pub repairs: String,
+    /// The scale factor applied.
+    pub scale_factor: f64,
+    /// The welds, for a welded variant.
+    pub welds: Option<WeldRecord>,
+}
+
+/// A weld summary as it appears in the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WeldRecord {
+    /// Welded vertex pairs.
+    pub pairs: Vec<(usize, usize)>,
+    /// Euclidean gaps (units after preprocessing).
+    pub gaps: Vec<f64>,
+    /// Geodesic distances before welding.
+    pub geodesic_before: Vec<f64>,
+    /// Geodesic distances after welding.
+    pub geodesic_after: Vec<f64>,
+    /// Welds asked for.
+    pub requested: usize,
+}
+
+/// A shape waiting to be loaded.
+struct Pending {
+    name: String,
+    class: String,
+    source: Source,
+}
+
+enum Source {
+    File(PathBuf),
+    Generated(mesh::Mesh),
+}
+
+/// The shapes a config names, in a fixed order (by source, then file name), without loading them.
+fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
+    let mut pending = Vec::new();
+    match &config.dataset {
+        DatasetConfig::Generated {
+            n_poses,
+            grid_step,
+            bend_scale,
+        } => {
+            let params = datasets::SyntheticParams {
+                n_poses: *n_poses,
+                seed: config.seed,
+                grid_step: *grid_step,
+                bend_scale: *bend_scale,
+            };
+            for shape in datasets::generate(&params) {
+                pending.push(Pending {
+                    name: shape.name,
+                    class: shape.class,
+                    source: Source::Generated(shape.mesh),
+                });
+            }
+        }
+        DatasetConfig::Files { sources } => {
+            let data_dir = data_dir.expect("checked by the caller");
+            for (k, source) in sources.iter().enumerate() {
+                let (folder, pattern) = match source.glob.rsplit_once('/') {
+                    Some((folder, pattern)) => (data_dir.join(folder), pattern),
+                    None => (data_dir.to_path_buf(), source.glob.as_str()),
+                };
+                if folder.to_string_lossy().contains(['*', '?']) {
+                    bail!(
+                        "dataset.sources[{k}].glob = {:?}: wildcards are allowed in the file name only",
+                        source.glob
+                    );
+                }
+                let entries = std::fs::read_dir(&folder).with_context(|| {
+                    format!("dataset.sources[{k}]: cannot list {}", folder.display())
+                })?;
+                let mut files: Vec<PathBuf> = entries
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| p.is_file())
+                    .filter(|p| {
+                        let file_name = p
+                            .file_name()
+                            .unwrap_or_default()
+                            .to_string_lossy()
+                            .to_string();
+                        glob_match(pattern, &file_name) && !source.exclude.contains(&file_name)
+                    })
+                    .collect();
+                files.sort();
+                if files.is_empty() {
+                    bail!(
+                        "dataset.sources[{k}]: no file in {} matches '{pattern}'",
+                        folder.display()
+                    );
+                }
+                for path in files {
+                    let stem = path
+                        .file_stem()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .to_string();
+                    let class = source
+                        .class
+                        .clone()
+                        .unwrap_or_else(|| class_from_stem(&stem));
+                    pending.push(Pending {
+                        name: format!("{}{stem}", source.name_prefix),
+                        class,
+                        source: Source::File(path),
+                    });
+                }
+            }
+        }
+    }
+    let mut names: Vec<&str> = pending.iter().map(|p| p.name.as_str()).collect();
+    names.sort_unstable();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        bail!(
+            "two shapes are named '{}': give one source a name_prefix",
+            w[0]
+        );
+    }
+    Ok(pending)
+}
+
+/// Loads, repairs, normalises and welds every shape of the config.
+pub fn build(
+    config: &Config,
+    data_dir: Option<&Path>,
+    cache: &Cache,
+    progress: &Progress,
+) -> Result<Vec<Shape>> {
+    let pending = list(config, data_dir)?;
+    let repair = mesh::RepairOptions {
+        components: match config.preprocess.components {
+            ComponentsConfig::KeepAll => mesh::ComponentPolicy::KeepAll,
+            ComponentsConfig::KeepLargest => mesh::ComponentPolicy::KeepLargest,
+        },
+        ..mesh::RepairOptions::default()
+    };
+    let normalization = match config.preprocess.scale {
+        ScaleConfig::None => mesh::ScaleNormalization::None,
+        ScaleConfig::UnitArea => mesh::ScaleNormalization::UnitArea,
+        ScaleConfig::UnitDiagonal => mesh::ScaleNormalization::UnitDiagonal,
+    };
+    let bar = progress.stage("load", pending.len());
+    let mut shapes: Vec<Shape> = pending
+        .into_par_iter()
+        .map(|p| -> Result<Shape> {
+            let (raw, source, input_hash, repairs) = match p.source {
+                Source::File(path) => {
+                    let bytes = std::fs::read(&path)
+                        .with_context(|| format!("cannot read {}", path.display()))?;
+                    let format = mesh::MeshFormat::from_path(&path)?;
+                    let soup =
+                        mesh::io::parse_polygons(&bytes, format, &mesh::Location::file(&path))?;
+                    let (m, report) =
+                        mesh::build_mesh(soup, &repair, &mesh::Location::file(&path))?;
+                    (
+                        m,
+                        path.display().to_string(),
+                        sha256_hex(&bytes),
+                        report.summary(),
+                    )
+                }
+                Source::Generated(m) => {
+                    let hash = mesh_hash(&m);
+                    (m, "generated".to_string(), hash, "no repairs".to_string())
+                }
+            };
+            let (mesh, scale_factor) = raw.normalized(normalization);
+            bar.inc(1);
+            Ok(Shape {
+                name: p.name,
+                class: p.class,
+                welded: false,
+                hash: mesh_hash(&mesh),
+                mesh,
+                source,
+                input_hash,
+                repairs,
+                scale_factor,
+                welds: None,
+            })
+        })
+        .collect::<Result<_>>()?;
+    bar.finish();
+
+    if let Some(welding) = &config.welding {
+        let to_weld: Vec<&Shape> = shapes
+            .iter()
+            .filter(|s| welding.shapes.iter().any(|g| glob_match(g, &s.name)))
+            .collect();
+        let bar = progress.stage("weld", to_weld.len());
+        let variants: Vec<Option<Shape>> = to_weld
+            .par_iter()
+            .map(|s| {
+                let variant = welded_variant(s, welding, cache);
+                bar.inc(1);
+                variant
+            })
+            .collect::<Result<_>>()?;
+        bar.finish();
+        shapes.extend(variants.into_iter().flatten());
+    }
+    Ok(shapes)
+}
+
+/// The pairs found by the weld search, as cached.
+#[derive(Debug, Serialize, Deserialize)]
+struct CachedWeld {
+    pairs: Vec<(usize, usize)>,
+    requested: usize,
+}
+
+/// The welded variant of a shape, or `None` when the search finds no pair to weld.
+fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Result<Option<Shape>> {
+    let params = welding.params();
+    let key = sha256_hex(format!("{}|{:?}", shape.hash, params).as_bytes());
+    let found: CachedWeld = match cache
+        .get("weld", &key)
+        .and_then(|b| serde_json::from_slice(&b).ok())
+    {
+        Some(found) => found,
+        None => {
+            let (_, report) = datasets::weld(&shape.mesh, &params)
+                .with_context(|| format!("welding {}", shape.name))?;
+            let found = CachedWeld {
+                pairs: report.pairs.iter().map(|p| (p.a, p.b)).collect(),
+                requested: report.requested,
+            };
+            cache.put("weld", &key, &serde_json::to_vec(&found)?)?;
+            found
+        }
+    };
+    if found.pairs.is_empty() {
+        return Ok(None);
+    }
+    let explicit = datasets::WeldParams {
+        pairs: found.pairs.clone(),
+        ..params
+    };
+    let (mesh, report) = datasets::weld(&shape.mesh, &explicit)
+        .with_context(|| format!("welding {}", shape.name))?;
+    Ok(Some(Shape {
+        name: format!("{}-welded", shape.name),
+        class: shape.class.clone(),
+        welded: true,
+        hash: mesh_hash(&mesh),
+        mesh,
+        source: format!("weld of {}", shape.name),
+        input_hash: shape.input_hash.clone(),
+        repairs: shape.repairs.clone(),
+        scale_factor: shape.scale_factor,
+        welds: Some(WeldRecord {
+            pairs: found.pairs,
+            gaps: report.pairs.iter().map(|p| p.gap).collect(),
+            geodesic_before: report.pairs.iter().map(|p| p.geodesic_before).collect(),
+            geodesic_after: report.pairs.iter().map(|p| p.geodesic_after).collect(),
+            requested: found.requested,
+        }),
+    }))
+}

@@ -1,0 +1,262 @@
+//! `tisim`: topology-invariant similarity of nonrigid shapes, from one command.
+//!
+//! - `tisim run CONFIG`: build the data set a TOML config names (welded variants included),
+//!   compute every method's distance matrix, and write results, MDS maps and ROC curves.
+//! - `tisim inspect FILE...`: what the mesh layer reads from each file.
+//! - `tisim weld IN OUT`: write a welded variant and its report.
+
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+mod config;
+mod dataset;
+mod methods;
+mod outputs;
+mod pairwise;
+mod plots;
+mod progress;
+mod run;
+mod store;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "tisim",
+    version,
+    about = "Topology-invariant similarity of nonrigid shapes (Bronstein, Bronstein and Kimmel 2009)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run an experiment config: results go to RESULTS/NAME/.
+    Run {
+        /// The TOML config (see configs/).
+        config: PathBuf,
+        /// Folder for results and the cache.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
+        #[arg(long)]
+        data_dir: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bars.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Show what the mesh layer reads from each file: counts, repairs, components, area.
+    Inspect {
+        /// Mesh files (OFF, OBJ, PLY).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Write a welded variant of a mesh and a JSON report of its welds.
+    Weld {
+        /// Input mesh.
+        input: PathBuf,
+        /// Output mesh (.off or .obj).
+        output: PathBuf,
+        /// Welds to search for.
+        #[arg(long, default_value_t = datasets::WeldParams::default().n_welds)]
+        n_welds: usize,
+        /// Largest gap, relative to sqrt(area).
+        #[arg(long, default_value_t = datasets::WeldParams::default().max_gap)]
+        max_gap: f64,
+        /// Smallest geodesic distance before welding, relative to sqrt(area).
+        #[arg(long, default_value_t = datasets::WeldParams::default().min_geodesic)]
+        min_geodesic: f64,
+        /// Smallest distance between welds, relative to sqrt(area).
+        #[arg(long, default_value_t = datasets::WeldParams::default().min_separation)]
+        min_separation: f64,
+        /// Explicit vertex pairs (0-based, as in the file) instead of a search: A:B,C:D.
+        #[arg(long, value_delimiter = ',')]
+        pairs: Vec<String>,
+        /// Report file (default: OUTPUT with extension .weld.json).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    match real_main() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn real_main() -> Result<ExitCode> {
+    match Cli::parse().command {
+        Command::Run {
+            config,
+            results,
+            data_dir,
+            threads,
+            quiet,
+        } => {
+            if let Some(threads) = threads {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build_global()
+                    .context("cannot set up worker threads")?;
+            }
+            let data_dir =
+                data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from));
+            let out = run::run(
+                &config,
+                &run::RunOptions {
+                    results_root: results,
+                    data_dir,
+                    quiet,
+                },
+            )?;
+            println!("results in {}", out.display());
+            println!(
+                "{}",
+                std::fs::read_to_string(out.join("summary.md")).unwrap_or_default()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Inspect { files } => Ok(inspect(&files)),
+        Command::Weld {
+            input,
+            output,
+            n_welds,
+            max_gap,
+            min_geodesic,
+            min_separation,
+            pairs,
+            report,
+        } => {
+            let pairs = pairs
+                .iter()
+                .map(|p| parse_pair(p))
+                .collect::<Result<Vec<_>>>()?;
+            let params = datasets::WeldParams {
+                n_welds,
+                max_gap,
+                min_geodesic,
+                min_separation,
+                pairs,
+            };
+            weld(&input, &output, &params, report)?;
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn inspect(files: &[PathBuf]) -> ExitCode {
+    let mut failed = 0;
+    for path in files {
+        match mesh::read_mesh(path, &mesh::RepairOptions::default()) {
+            Ok((m, report)) => {
+                let counts = m.edge_counts();
+                let bbox = m.bounding_box();
+                println!("{}", path.display());
+                println!(
+                    "  read:        {} vertices, {} faces",
+                    report.n_vertices_read, report.n_faces_read
+                );
+                println!(
+                    "  mesh:        {} vertices, {} triangles, {} edges",
+                    m.n_vertices(),
+                    m.n_triangles(),
+                    counts.n_edges
+                );
+                println!("  repairs:     {}", report.summary());
+                println!("  components:  {}", m.connected_components().len());
+                println!(
+                    "  boundary:    {} edges; non-manifold: {} edges; Euler characteristic {}",
+                    counts.n_boundary,
+                    counts.n_nonmanifold,
+                    m.euler_characteristic()
+                );
+                println!(
+                    "  area:        {:.6} (sqrt {:.4}); bounding-box diagonal {:.4}",
+                    m.total_area(),
+                    m.total_area().sqrt(),
+                    bbox.diagonal()
+                );
+            }
+            Err(e) => {
+                failed += 1;
+                println!("{}", path.display());
+                println!("  error: {e}");
+            }
+        }
+    }
+    if failed > 0 {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn parse_pair(text: &str) -> Result<(usize, usize)> {
+    let (a, b) = text
+        .split_once(':')
+        .with_context(|| format!("--pairs: '{text}' is not of the form A:B"))?;
+    let parse = |s: &str| {
+        s.trim()
+            .parse::<usize>()
+            .with_context(|| format!("--pairs: '{s}' is not a vertex index"))
+    };
+    Ok((parse(a)?, parse(b)?))
+}
+
+fn weld(
+    input: &Path,
+    output: &Path,
+    params: &datasets::WeldParams,
+    report_path: Option<PathBuf>,
+) -> Result<()> {
+    let (m, repairs) = mesh::read_mesh(input, &mesh::RepairOptions::none())?;
+    let (welded, report) =
+        datasets::weld(&m, params).with_context(|| format!("welding {}", input.display()))?;
+    mesh::write_mesh(&welded, output)?;
+    let report_path = report_path.unwrap_or_else(|| output.with_extension("weld.json"));
+    let json = serde_json::json!({
+        "input": input.display().to_string(),
+        "output": output.display().to_string(),
+        "n_vertices": welded.n_vertices(),
+        "size_sqrt_area": report.size,
+        "requested": report.requested,
+        "triangles_added": report.triangles_added,
+        "candidates_checked": report.candidates_checked,
+        "input_repairs": repairs.summary(),
+        "pairs": report.pairs.iter().map(|p| serde_json::json!({
+            "a": p.a, "b": p.b, "gap": p.gap,
+            "geodesic_before": p.geodesic_before, "geodesic_after": p.geodesic_after,
+        })).collect::<Vec<_>>(),
+    });
+    store::write_atomic(
+        &report_path,
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    println!(
+        "{}: {} of {} welds; wrote {} and {}",
+        input.display(),
+        report.pairs.len(),
+        report.requested,
+        output.display(),
+        report_path.display()
+    );
+    for p in &report.pairs {
+        println!(
+            "  {} - {}: gap {:.4}, geodesic {:.4} -> {:.4}",
+            p.a, p.b, p.gap, p.geodesic_before, p.geodesic_after
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,329 @@
+//! Plots with plotters, PNG and SVG, using a font compiled into the binary (no system font).
+//!
+//! - MDS maps: one colour per class, welded shapes as hollow markers (the paper's Figs. 10–13).
+//! - ROC curves of all methods on one plot: FRR against FAR, with the EER diagonal.
+//! - Heat maps of distance matrices with the classes in blocks.
+
+use std::path::Path;
+use std::sync::Once;
+
+use anyhow::{Result, anyhow};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use eval::{DistanceMatrix, MdsEmbedding, RocCurve};
+
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // Ubuntu Light, shipped inside the epaint_default_fonts crate (Ubuntu Font Licence).
+        if plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        )
+        .is_err()
+        {
+            unreachable!("the bundled font is a valid TrueType font");
+        }
+    });
+}
+
+/// A palette of distinguishable colours (Tableau 10), cycled.
+fn palette(k: usize) -> RGBColor {
+    const PALETTE: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = PALETTE[k % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plotting failed: {e}")
+}
+
+/// Something that can be drawn on any backend.
+trait Figure {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
+}
+
+/// Draws `figure` into each requested format: `stem.png` and/or `stem.svg`.
+fn render(stem: &Path, formats: &[String], size: (u32, u32), figure: &impl Figure) -> Result<()> {
+    register_font();
+    for format in formats {
+        let path = stem.with_extension(format);
+        let present = |r: Result<(), String>| r.map_err(|e| anyhow!("{}: {e}", path.display()));
+        match format.as_str() {
+            "png" => {
+                let area = BitMapBackend::new(&path, size).into_drawing_area();
+                figure.draw(&area)?;
+                present(area.present().map_err(|e| e.to_string()))?;
+            }
+            "svg" => {
+                let area = SVGBackend::new(&path, size).into_drawing_area();
+                figure.draw(&area)?;
+                present(area.present().map_err(|e| e.to_string()))?;
+            }
+            other => return Err(anyhow!("unknown plot format {other}")),
+        }
+    }
+    Ok(())
+}
+
+fn sorted_classes(matrix: &DistanceMatrix) -> Vec<String> {
+    let mut classes: Vec<String> = matrix.classes().to_vec();
+    classes.sort();
+    classes.dedup();
+    classes
+}
+
+fn padded_range(values: &[f64]) -> std::ops::Range<f64> {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let pad = 0.08 * (hi - lo).max(1e-9);
+    (lo - pad)..(hi + pad)
+}
+
+struct MdsMap<'a> {
+    title: String,
+    matrix: &'a DistanceMatrix,
+    embedding: &'a MdsEmbedding,
+}
+
+impl Figure for MdsMap<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.fill(&WHITE).map_err(err)?;
+        let coordinate =
+            |i: usize, k: usize| self.embedding.coordinates[i].get(k).copied().unwrap_or(0.0);
+        let n = self.matrix.len();
+        let xs: Vec<f64> = (0..n).map(|i| coordinate(i, 0)).collect();
+        let ys: Vec<f64> = (0..n).map(|i| coordinate(i, 1)).collect();
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.title, (FONT, 20))
+            .margin(12)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(padded_range(&xs), padded_range(&ys))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style((FONT, 13))
+            .draw()
+            .map_err(err)?;
+        for (k, class) in sorted_classes(self.matrix).iter().enumerate() {
+            let color = palette(k);
+            let members: Vec<usize> = (0..n)
+                .filter(|&i| &self.matrix.classes()[i] == class)
+                .collect();
+            let solid = members
+                .iter()
+                .filter(|&&i| !self.matrix.welded()[i])
+                .map(|&i| Circle::new((xs[i], ys[i]), 6, color.filled()));
+            chart
+                .draw_series(solid)
+                .map_err(err)?
+                .label(class.as_str())
+                .legend(move |(x, y)| Circle::new((x, y), 5, color.filled()));
+            let hollow = members
+                .iter()
+                .filter(|&&i| self.matrix.welded()[i])
+                .map(|&i| Circle::new((xs[i], ys[i]), 6, color.stroke_width(2)));
+            chart.draw_series(hollow).map_err(err)?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.3))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// The 2-D classical MDS map of one method's distances.
+pub fn mds_map(
+    stem: &Path,
+    formats: &[String],
+    method: &str,
+    matrix: &DistanceMatrix,
+    embedding: &MdsEmbedding,
+) -> Result<()> {
+    let title = format!(
+        "{method}: classical MDS, {:.0}% of variance (hollow: welded)",
+        100.0 * embedding.explained
+    );
+    render(
+        stem,
+        formats,
+        (800, 700),
+        &MdsMap {
+            title,
+            matrix,
+            embedding,
+        },
+    )
+}
+
+struct RocPlot<'a> {
+    curves: &'a [(String, RocCurve)],
+}
+
+impl Figure for RocPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(area)
+            .caption("ROC: false rejection against false acceptance", (FONT, 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("FAR")
+            .y_desc("FRR")
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 15))
+            .light_line_style(BLACK.mix(0.05))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.3)))
+            .map_err(err)?;
+        for (k, (name, curve)) in self.curves.iter().enumerate() {
+            let color = palette(k);
+            let points: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.far, p.frr)).collect();
+            chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(err)?
+                .label(format!("{name} (EER {:.2}%)", 100.0 * curve.eer))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.3))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// The ROC curves of all methods on one plot.
+pub fn roc_plot(stem: &Path, formats: &[String], curves: &[(String, RocCurve)]) -> Result<()> {
+    render(stem, formats, (750, 700), &RocPlot { curves })
+}
+
+struct HeatMap<'a> {
+    title: String,
+    matrix: &'a DistanceMatrix,
+}
+
+/// A perceptually ordered colour ramp from dark blue (0) to yellow (1).
+fn ramp(t: f64) -> RGBColor {
+    const STOPS: [(f64, (f64, f64, f64)); 5] = [
+        (0.0, (68.0, 1.0, 84.0)),
+        (0.25, (59.0, 82.0, 139.0)),
+        (0.5, (33.0, 145.0, 140.0)),
+        (0.75, (94.0, 201.0, 98.0)),
+        (1.0, (253.0, 231.0, 37.0)),
+    ];
+    let t = t.clamp(0.0, 1.0);
+    let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(4).max(1);
+    let ((t0, c0), (t1, c1)) = (STOPS[k - 1], STOPS[k]);
+    let s = (t - t0) / (t1 - t0);
+    let mix = |a: f64, b: f64| (a + s * (b - a)).round() as u8;
+    RGBColor(mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2))
+}
+
+impl Figure for HeatMap<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.fill(&WHITE).map_err(err)?;
+        let n = self.matrix.len();
+        // Order by class, then name: classes form blocks on the diagonal.
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| {
+            (&self.matrix.classes()[a], &self.matrix.names()[a])
+                .cmp(&(&self.matrix.classes()[b], &self.matrix.names()[b]))
+        });
+        let max = self
+            .matrix
+            .values()
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.title, (FONT, 20))
+            .margin(12)
+            .x_label_area_size(10)
+            .y_label_area_size(10)
+            .build_cartesian_2d(0.0..n as f64, 0.0..n as f64)
+            .map_err(err)?;
+        chart
+            .draw_series(
+                (0..n)
+                    .flat_map(|r| (0..n).map(move |c| (r, c)))
+                    .map(|(r, c)| {
+                        let value = self.matrix.get(order[r], order[c]) / max;
+                        let y = (n - 1 - r) as f64;
+                        Rectangle::new(
+                            [(c as f64, y), (c as f64 + 1.0, y + 1.0)],
+                            ramp(value).filled(),
+                        )
+                    }),
+            )
+            .map_err(err)?;
+        // Block borders between classes.
+        let mut boundaries = vec![0usize];
+        for r in 1..n {
+            if self.matrix.classes()[order[r]] != self.matrix.classes()[order[r - 1]] {
+                boundaries.push(r);
+            }
+        }
+        boundaries.push(n);
+        for w in boundaries.windows(2) {
+            let (lo, hi) = (w[0] as f64, w[1] as f64);
+            let (top, bottom) = (n as f64 - lo, n as f64 - hi);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(lo, bottom), (hi, top)],
+                    WHITE.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// A heat map of one distance matrix, classes in blocks (dark: near, yellow: far).
+pub fn heat_map(
+    stem: &Path,
+    formats: &[String],
+    method: &str,
+    matrix: &DistanceMatrix,
+) -> Result<()> {
+    let title = format!("{method}: distances, classes in blocks (dark = near)");
+    render(stem, formats, (760, 800), &HeatMap { title, matrix })
+}

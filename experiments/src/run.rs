@@ -1,0 +1,369 @@
+//! `tisim run CONFIG`: the whole pipeline, from the config to the results folder.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+use serde_json::json;
+
+use crate::config::Config;
+use crate::dataset::{self, Shape};
+use crate::methods::Method;
+use crate::outputs::{matrix_csv, npy_bytes, write_text};
+use crate::pairwise::pairwise;
+use crate::plots;
+use crate::progress::Progress;
+use crate::store::{Cache, sha256_hex, write_atomic};
+
+/// Options of a run beyond the config.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Folder under which `NAME/` and `cache/` go.
+    pub results_root: PathBuf,
+    /// The data directory from the command line or the environment, if any.
+    pub data_dir: Option<PathBuf>,
+    /// Hide progress bars.
+    pub quiet: bool,
+}
+
+/// One method's outcome.
+struct MethodResult {
+    name: String,
+    matrix: eval::DistanceMatrix,
+    roc: eval::RocCurve,
+    roc_unwelded: Option<eval::RocCurve>,
+    retrieval: eval::RetrievalScores,
+    describe_seconds: f64,
+    compare_seconds: f64,
+    resumed_pairs: usize,
+    compare_key: String,
+}
+
+/// Runs an experiment; returns the results folder.
+pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
+    let config = Config::load(config_path)?;
+    let data_dir = resolve_data_dir(&config, options)?;
+    let out = options.results_root.join(&config.name);
+    let cache = Cache::new(options.results_root.join("cache"));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_text(&out.join("config.toml"), &toml::to_string_pretty(&config)?)?;
+    let progress = Progress::new(options.quiet);
+    let mut stages: Vec<(String, f64)> = Vec::new();
+
+    let started = Instant::now();
+    let shapes = dataset::build(&config, data_dir.as_deref(), &cache, &progress)?;
+    stages.push(("dataset".into(), started.elapsed().as_secs_f64()));
+    if shapes.len() < 2 {
+        bail!(
+            "the data set has {} shape(s); at least two are needed",
+            shapes.len()
+        );
+    }
+    write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
+
+    let mut results = Vec::new();
+    for method_config in &config.methods {
+        let method = Method::from_config(method_config, config.seed);
+        let result = run_method(&method, &shapes, &cache, &out, &progress)?;
+        stages.push((format!("{} describe", result.name), result.describe_seconds));
+        stages.push((format!("{} compare", result.name), result.compare_seconds));
+        results.push(result);
+    }
+
+    let started = Instant::now();
+    if config.output.plots {
+        let bar = progress.stage("plots", results.len() + 1);
+        let curves: Vec<(String, eval::RocCurve)> = results
+            .iter()
+            .map(|r| (r.name.clone(), r.roc.clone()))
+            .collect();
+        plots::roc_plot(&out.join("roc"), &config.output.formats, &curves)?;
+        bar.inc(1);
+        for r in &results {
+            let embedding = eval::classical_mds(&r.matrix, 2)?;
+            plots::mds_map(
+                &out.join(format!("mds-{}", r.name)),
+                &config.output.formats,
+                &r.name,
+                &r.matrix,
+                &embedding,
+            )?;
+            plots::heat_map(
+                &out.join(format!("heatmap-{}", r.name)),
+                &config.output.formats,
+                &r.name,
+                &r.matrix,
+            )?;
+            bar.inc(1);
+        }
+        bar.finish();
+    }
+    stages.push(("plots".into(), started.elapsed().as_secs_f64()));
+
+    write_text(&out.join("summary.csv"), &summary_csv(&results))?;
+    write_text(&out.join("summary.md"), &summary_md(&results))?;
+    write_text(
+        &out.join("report.md"),
+        &report_md(&config, &shapes, &results),
+    )?;
+    let manifest = manifest(&config, config_path, &shapes, &results, &stages);
+    write_atomic(
+        &out.join("manifest.json"),
+        serde_json::to_string_pretty(&manifest)?.as_bytes(),
+    )?;
+    Ok(out)
+}
+
+fn resolve_data_dir(config: &Config, options: &RunOptions) -> Result<Option<PathBuf>> {
+    if !config.needs_data_dir() {
+        return Ok(None);
+    }
+    let dir = config.data_dir.clone().or_else(|| options.data_dir.clone());
+    let Some(dir) = dir else {
+        bail!(
+            "this config reads mesh files but no data directory is set: set TISIM_DATA_DIR (or pass --data-dir, or data_dir in the config) to the folder that holds tosca/ and sumner/"
+        );
+    };
+    if !dir.is_dir() {
+        bail!(
+            "data directory {} does not exist: set TISIM_DATA_DIR (or --data-dir) to the folder that holds tosca/ and sumner/",
+            dir.display()
+        );
+    }
+    Ok(Some(dir))
+}
+
+fn run_method(
+    method: &Method,
+    shapes: &[Shape],
+    cache: &Cache,
+    out: &Path,
+    progress: &Progress,
+) -> Result<MethodResult> {
+    let name = method.name().to_string();
+    let started = Instant::now();
+    let bar = progress.stage(&format!("{name} describe"), shapes.len());
+    let descriptions: Vec<_> = shapes
+        .par_iter()
+        .map(|s| {
+            let d = method.describe(s, cache);
+            bar.inc(1);
+            d
+        })
+        .collect::<Result<_>>()?;
+    bar.finish();
+    let describe_seconds = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let hashes: Vec<&str> = shapes.iter().map(|s| s.hash.as_str()).collect();
+    let run_key = sha256_hex(format!("{}|{}", method.compare_key(), hashes.join(",")).as_bytes());
+    let checkpoint = out.join("partial").join(format!("{name}.pairs"));
+    let bar = progress.stage(&format!("{name} compare"), 0);
+    let (raw, resumed_pairs) = pairwise(
+        shapes.len(),
+        method.is_symmetric(),
+        &checkpoint,
+        &run_key,
+        &bar,
+        |i, j| method.compare(&descriptions[i], &descriptions[j]),
+    )?;
+    let compare_seconds = started.elapsed().as_secs_f64();
+
+    let names: Vec<String> = shapes.iter().map(|s| s.name.clone()).collect();
+    let matrix = eval::DistanceMatrix::new(
+        names.clone(),
+        shapes.iter().map(|s| s.class.clone()).collect(),
+        shapes.iter().map(|s| s.welded).collect(),
+        raw,
+    )?;
+    let symmetric = matrix.symmetrized(eval::Symmetrization::Max);
+    let distances = out.join("distances");
+    write_text(
+        &distances.join(format!("{name}.csv")),
+        &matrix_csv(&names, symmetric.values()),
+    )?;
+    write_atomic(
+        &distances.join(format!("{name}.npy")),
+        &npy_bytes(names.len(), symmetric.values()),
+    )?;
+    if !method.is_symmetric() {
+        write_text(
+            &distances.join(format!("{name}.raw.csv")),
+            &matrix_csv(&names, matrix.values()),
+        )?;
+    }
+    let _ = std::fs::remove_file(&checkpoint);
+    let _ = std::fs::remove_dir(out.join("partial"));
+
+    let roc = eval::roc_curve(&symmetric).with_context(|| format!("ROC of {name}"))?;
+    let unwelded = symmetric.subset(|i| !symmetric.welded()[i]);
+    let roc_unwelded = if unwelded.len() < symmetric.len() {
+        eval::roc_curve(&unwelded).ok()
+    } else {
+        None
+    };
+    let retrieval = eval::retrieval_scores(&symmetric);
+    Ok(MethodResult {
+        name,
+        matrix: symmetric,
+        roc,
+        roc_unwelded,
+        retrieval,
+        describe_seconds,
+        compare_seconds,
+        resumed_pairs,
+        compare_key: method.compare_key(),
+    })
+}
+
+fn shapes_csv(shapes: &[Shape]) -> String {
+    let mut text = String::from("index,name,class,welded,n_vertices,n_triangles,source\n");
+    for (i, s) in shapes.iter().enumerate() {
+        text.push_str(&format!(
+            "{i},{},{},{},{},{},{}\n",
+            s.name,
+            s.class,
+            s.welded,
+            s.mesh.n_vertices(),
+            s.mesh.n_triangles(),
+            s.source
+        ));
+    }
+    text
+}
+
+fn percent(x: f64) -> String {
+    format!("{:.2}", 100.0 * x)
+}
+
+fn summary_csv(results: &[MethodResult]) -> String {
+    let mut text = String::from(
+        "method,eer_percent,eer_unwelded_percent,auc,nearest_neighbor,first_tier,second_tier,dcg,describe_seconds,compare_seconds\n",
+    );
+    for r in results {
+        text.push_str(&format!(
+            "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2}\n",
+            r.name,
+            percent(r.roc.eer),
+            r.roc_unwelded
+                .as_ref()
+                .map(|c| percent(c.eer))
+                .unwrap_or_default(),
+            r.roc.auc,
+            r.retrieval.nearest_neighbor,
+            r.retrieval.first_tier,
+            r.retrieval.second_tier,
+            r.retrieval.dcg,
+            r.describe_seconds,
+            r.compare_seconds,
+        ));
+    }
+    text
+}
+
+fn summary_md(results: &[MethodResult]) -> String {
+    let mut text = String::from(
+        "| method | EER % | EER % without welded | AUC | NN | FT | ST | DCG | time (s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in results {
+        text.push_str(&format!(
+            "| {} | {} | {} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} |\n",
+            r.name,
+            percent(r.roc.eer),
+            r.roc_unwelded
+                .as_ref()
+                .map(|c| percent(c.eer))
+                .unwrap_or_else(|| "–".into()),
+            r.roc.auc,
+            r.retrieval.nearest_neighbor,
+            r.retrieval.first_tier,
+            r.retrieval.second_tier,
+            r.retrieval.dcg,
+            r.describe_seconds + r.compare_seconds,
+        ));
+    }
+    text
+}
+
+fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> String {
+    let mut classes: Vec<&str> = shapes.iter().map(|s| s.class.as_str()).collect();
+    classes.sort_unstable();
+    classes.dedup();
+    let n_welded = shapes.iter().filter(|s| s.welded).count();
+    let mut text = format!("# {}\n\n{}\n\n", config.name, config.description);
+    text.push_str(&format!(
+        "{} shapes in {} classes ({}), {} of them welded variants. Scale: {:?}.\n\n",
+        shapes.len(),
+        classes.len(),
+        classes.join(", "),
+        n_welded,
+        config.preprocess.scale
+    ));
+    text.push_str("## Summary\n\n");
+    text.push_str(&summary_md(results));
+    text.push_str("\nEER: equal error rate of the ROC over all pairs i < j (see the `eval` crate's `roc` module). NN, FT, ST, DCG: retrieval scores of the Princeton Shape Benchmark.\n\n");
+    if config.output.plots {
+        let ext = if config.output.formats.iter().any(|f| f == "png") {
+            "png"
+        } else {
+            "svg"
+        };
+        text.push_str(&format!("## ROC curves\n\n![ROC](roc.{ext})\n\n"));
+        for r in results {
+            text.push_str(&format!(
+                "## {}\n\n![MDS map](mds-{}.{ext})\n\n![Distances](heatmap-{}.{ext})\n\n",
+                r.name, r.name, r.name
+            ));
+        }
+    }
+    text.push_str("Files: `distances/METHOD.csv` and `.npy` (symmetric matrices, rows and columns in the order of `shapes.csv`), `summary.csv`, `manifest.json` (inputs, parameters, timings), `config.toml` (the resolved config).\n");
+    text
+}
+
+fn git_revision() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+fn manifest(
+    config: &Config,
+    config_path: &Path,
+    shapes: &[Shape],
+    results: &[MethodResult],
+    stages: &[(String, f64)],
+) -> serde_json::Value {
+    json!({
+        "tisim_version": env!("CARGO_PKG_VERSION"),
+        "git_revision": git_revision(),
+        "config_file": config_path.display().to_string(),
+        "config": config,
+        "shapes": shapes.iter().map(|s| json!({
+            "name": s.name,
+            "class": s.class,
+            "welded": s.welded,
+            "source": s.source,
+            "input_sha256": s.input_hash,
+            "mesh_sha256": s.hash,
+            "n_vertices": s.mesh.n_vertices(),
+            "n_triangles": s.mesh.n_triangles(),
+            "repairs": s.repairs,
+            "scale_factor": s.scale_factor,
+            "welds": s.welds,
+        })).collect::<Vec<_>>(),
+        "methods": results.iter().map(|r| json!({
+            "name": r.name,
+            "parameters": r.compare_key,
+            "non_converged": 0,
+            "resumed_pairs": r.resumed_pairs,
+            "eer": r.roc.eer,
+            "auc": r.roc.auc,
+        })).collect::<Vec<_>>(),
+        "stages_seconds": stages.iter().map(|(name, s)| json!({"stage": name, "seconds": s})).collect::<Vec<_>>(),
+    })
+}
