@@ -40,37 +40,49 @@ fn default_seed() -> u64 {
     1
 }
 
-/// The shapes of the experiment.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum DatasetConfig {
+/// Which data set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DatasetKind {
     /// The synthetic world of `datasets::synthetic`, made in code.
-    Generated {
-        /// Poses per class.
-        #[serde(default = "default_poses")]
-        n_poses: usize,
-        /// Surface extraction grid step (model units).
-        #[serde(default = "default_grid_step")]
-        grid_step: f64,
-        /// Joint bend range multiplier.
-        #[serde(default = "default_bend_scale")]
-        bend_scale: f64,
-    },
+    Generated,
     /// Mesh files under the data directory.
-    Files {
-        /// Groups of files, each with its class rule.
-        sources: Vec<SourceConfig>,
-    },
+    Files,
 }
 
-fn default_poses() -> usize {
-    datasets::SyntheticParams::default().n_poses
+/// The shapes of the experiment. The keys after `kind` belong to one kind each: `n_poses`,
+/// `grid_step`, `bend_scale` to `generated`; `sources` to `files`. (A flat table rather than a
+/// tagged enum, so that a bad value's error names its key.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DatasetConfig {
+    /// `generated` or `files`.
+    pub kind: DatasetKind,
+    /// Generated: poses per class.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_poses: Option<usize>,
+    /// Generated: surface extraction grid step (model units).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid_step: Option<f64>,
+    /// Generated: joint bend range multiplier.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bend_scale: Option<f64>,
+    /// Files: groups of files, each with its class rule.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sources: Vec<SourceConfig>,
 }
-fn default_grid_step() -> f64 {
-    datasets::SyntheticParams::default().grid_step
-}
-fn default_bend_scale() -> f64 {
-    datasets::SyntheticParams::default().bend_scale
+
+impl DatasetConfig {
+    /// The generator's parameters (defaults filled in), for `kind = "generated"`.
+    pub fn synthetic_params(&self, seed: u64) -> datasets::SyntheticParams {
+        let defaults = datasets::SyntheticParams::default();
+        datasets::SyntheticParams {
+            n_poses: self.n_poses.unwrap_or(defaults.n_poses),
+            seed,
+            grid_step: self.grid_step.unwrap_or(defaults.grid_step),
+            bend_scale: self.bend_scale.unwrap_or(defaults.bend_scale),
+        }
+    }
 }
 
 /// A group of files: a glob relative to the data directory (`*` and `?` in the file name).
@@ -196,48 +208,82 @@ pub enum RangeName {
     PerPair,
 }
 
-/// One method and its parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum MethodConfig {
+/// The methods tisim has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodKind {
     /// The D2 shape distribution (Osada et al. 2002) with the earth mover's distance.
-    D2 {
-        /// Label in outputs; default `d2`.
-        #[serde(default)]
-        name: Option<String>,
-        /// Points drawn on each surface.
-        #[serde(default = "d2_points")]
-        n_points: usize,
-        /// Random pairs of points.
-        #[serde(default = "d2_pairs")]
-        n_pairs: usize,
-        /// Histogram bins (the paper: 125).
-        #[serde(default = "d2_bins")]
-        n_bins: usize,
-        /// Histogram range.
-        #[serde(default = "d2_range")]
-        range: RangeConfig,
-    },
+    D2,
 }
 
-fn d2_points() -> usize {
-    descriptors::D2Params::default().n_points
-}
-fn d2_pairs() -> usize {
-    descriptors::D2Params::default().n_pairs
-}
-fn d2_bins() -> usize {
-    descriptors::D2Params::default().n_bins
-}
-fn d2_range() -> RangeConfig {
-    RangeConfig::Named(RangeName::PerPair)
+/// One method and its parameters. Which keys belong to which kind is checked by
+/// [`Config::check`]; missing ones take the method's defaults (written out in the resolved
+/// config).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodConfig {
+    /// Which method.
+    pub kind: MethodKind,
+    /// Label in outputs; default: the kind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// D2: points drawn on each surface.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_points: Option<usize>,
+    /// D2: random pairs of points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_pairs: Option<usize>,
+    /// D2: histogram bins (the paper: 125).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_bins: Option<usize>,
+    /// D2: histogram range, `"per-pair"` or a number.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<RangeConfig>,
 }
 
 impl MethodConfig {
     /// The label used in file names and tables.
     pub fn name(&self) -> String {
-        match self {
-            MethodConfig::D2 { name, .. } => name.clone().unwrap_or_else(|| "d2".into()),
+        self.name.clone().unwrap_or_else(|| match self.kind {
+            MethodKind::D2 => "d2".into(),
+        })
+    }
+
+    /// The parameter keys set in this entry (besides `kind` and `name`).
+    fn parameter_keys(&self) -> Vec<&'static str> {
+        [
+            ("n_points", self.n_points.is_some()),
+            ("n_pairs", self.n_pairs.is_some()),
+            ("n_bins", self.n_bins.is_some()),
+            ("range", self.range.is_some()),
+        ]
+        .into_iter()
+        .filter(|(_, set)| *set)
+        .map(|(key, _)| key)
+        .collect()
+    }
+
+    /// The parameter keys a kind takes.
+    fn allowed_keys(kind: MethodKind) -> &'static [&'static str] {
+        match kind {
+            MethodKind::D2 => &["n_points", "n_pairs", "n_bins", "range"],
+        }
+    }
+
+    /// The same entry with every default written out.
+    pub fn resolved(&self) -> MethodConfig {
+        match self.kind {
+            MethodKind::D2 => {
+                let d = descriptors::D2Params::default();
+                MethodConfig {
+                    kind: self.kind,
+                    name: Some(self.name()),
+                    n_points: Some(self.n_points.unwrap_or(d.n_points)),
+                    n_pairs: Some(self.n_pairs.unwrap_or(d.n_pairs)),
+                    n_bins: Some(self.n_bins.unwrap_or(d.n_bins)),
+                    range: Some(self.range.unwrap_or(RangeConfig::Named(RangeName::PerPair))),
+                }
+            }
         }
     }
 }
@@ -271,6 +317,19 @@ impl Default for OutputConfig {
 }
 
 impl Config {
+    /// The config with every default written out: the record of the experiment.
+    pub fn resolved(&self) -> Config {
+        let mut resolved = self.clone();
+        if self.dataset.kind == DatasetKind::Generated {
+            let p = self.dataset.synthetic_params(self.seed);
+            resolved.dataset.n_poses = Some(p.n_poses);
+            resolved.dataset.grid_step = Some(p.grid_step);
+            resolved.dataset.bend_scale = Some(p.bend_scale);
+        }
+        resolved.methods = self.methods.iter().map(MethodConfig::resolved).collect();
+        resolved
+    }
+
     /// Reads and checks a config file.
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path)
@@ -299,25 +358,43 @@ impl Config {
                 w[0]
             );
         }
-        match &self.dataset {
-            DatasetConfig::Generated {
-                n_poses,
-                grid_step,
-                bend_scale,
-            } => {
-                if *n_poses == 0 {
+        let d = &self.dataset;
+        match d.kind {
+            DatasetKind::Generated => {
+                if !d.sources.is_empty() {
+                    bail!("dataset.sources: only for kind = \"files\"");
+                }
+                let p = d.synthetic_params(self.seed);
+                if p.n_poses == 0 {
                     bail!("dataset.n_poses = 0: at least one pose is needed");
                 }
-                if !(grid_step.is_finite() && *grid_step >= 0.01 && *grid_step <= 0.2) {
-                    bail!("dataset.grid_step = {grid_step}: expected a step between 0.01 and 0.2");
+                if !(p.grid_step.is_finite() && p.grid_step >= 0.01 && p.grid_step <= 0.2) {
+                    bail!(
+                        "dataset.grid_step = {}: expected a step between 0.01 and 0.2",
+                        p.grid_step
+                    );
                 }
-                if !(bend_scale.is_finite() && *bend_scale >= 0.0) {
-                    bail!("dataset.bend_scale = {bend_scale}: expected a number >= 0");
+                if !(p.bend_scale.is_finite() && p.bend_scale >= 0.0) {
+                    bail!(
+                        "dataset.bend_scale = {}: expected a number >= 0",
+                        p.bend_scale
+                    );
                 }
             }
-            DatasetConfig::Files { sources } => {
-                if sources.is_empty() {
-                    bail!("dataset.sources: at least one source is needed");
+            DatasetKind::Files => {
+                for (key, set) in [
+                    ("n_poses", d.n_poses.is_some()),
+                    ("grid_step", d.grid_step.is_some()),
+                    ("bend_scale", d.bend_scale.is_some()),
+                ] {
+                    if set {
+                        bail!("dataset.{key}: only for kind = \"generated\"");
+                    }
+                }
+                if d.sources.is_empty() {
+                    bail!(
+                        "dataset.sources: kind = \"files\" needs at least one [[dataset.sources]]"
+                    );
                 }
             }
         }
@@ -332,26 +409,38 @@ impl Config {
                 }
             }
         }
-        for m in &self.methods {
-            match m {
-                MethodConfig::D2 {
-                    n_points,
-                    n_pairs,
-                    n_bins,
-                    range,
-                    ..
-                } => {
-                    if *n_points < 2 || *n_pairs == 0 || *n_bins == 0 {
+        for (k, m) in self.methods.iter().enumerate() {
+            let allowed = MethodConfig::allowed_keys(m.kind);
+            if let Some(key) = m
+                .parameter_keys()
+                .into_iter()
+                .find(|key| !allowed.contains(key))
+            {
+                bail!(
+                    "methods[{k}] ('{}'): {key} is not a parameter of this kind (it takes {})",
+                    m.name(),
+                    allowed.join(", ")
+                );
+            }
+            let r = m.resolved();
+            match m.kind {
+                MethodKind::D2 => {
+                    let (points, pairs, bins) = (
+                        r.n_points.unwrap_or(0),
+                        r.n_pairs.unwrap_or(0),
+                        r.n_bins.unwrap_or(0),
+                    );
+                    if points < 2 || pairs == 0 || bins == 0 {
                         bail!(
-                            "methods '{}': n_points must be >= 2, n_pairs and n_bins >= 1",
+                            "methods[{k}] ('{}'): n_points must be >= 2, n_pairs and n_bins >= 1",
                             m.name()
                         );
                     }
-                    if let RangeConfig::Fixed(r) = range
-                        && !(r.is_finite() && *r > 0.0)
+                    if let Some(RangeConfig::Fixed(range)) = r.range
+                        && !(range.is_finite() && range > 0.0)
                     {
                         bail!(
-                            "methods '{}': range = {r}: expected \"per-pair\" or a number > 0",
+                            "methods[{k}] ('{}'): range = {range}: expected \"per-pair\" or a number > 0",
                             m.name()
                         );
                     }
@@ -368,7 +457,7 @@ impl Config {
 
     /// Whether the dataset reads files (and so needs a data directory).
     pub fn needs_data_dir(&self) -> bool {
-        matches!(self.dataset, DatasetConfig::Files { .. })
+        self.dataset.kind == DatasetKind::Files
     }
 }
 

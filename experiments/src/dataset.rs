@@ -8,8 +8,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{
-    ComponentsConfig, Config, DatasetConfig, ScaleConfig, WeldingConfig, class_from_stem,
-    glob_match,
+    ComponentsConfig, Config, DatasetKind, ScaleConfig, WeldingConfig, class_from_stem, glob_match,
 };
 use crate::progress::Progress;
 use crate::store::{Cache, mesh_hash, sha256_hex};
@@ -69,19 +68,9 @@ enum Source {
 /// The shapes a config names, in a fixed order (by source, then file name), without loading them.
 fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
     let mut pending = Vec::new();
-    match &config.dataset {
-        DatasetConfig::Generated {
-            n_poses,
-            grid_step,
-            bend_scale,
-        } => {
-            let params = datasets::SyntheticParams {
-                n_poses: *n_poses,
-                seed: config.seed,
-                grid_step: *grid_step,
-                bend_scale: *bend_scale,
-            };
-            for shape in datasets::generate(&params) {
+    match config.dataset.kind {
+        DatasetKind::Generated => {
+            for shape in datasets::generate(&config.dataset.synthetic_params(config.seed)) {
                 pending.push(Pending {
                     name: shape.name,
                     class: shape.class,
@@ -89,7 +78,8 @@ fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
                 });
             }
         }
-        DatasetConfig::Files { sources } => {
+        DatasetKind::Files => {
+            let sources = &config.dataset.sources;
             let data_dir = data_dir.expect("checked by the caller");
             for (k, source) in sources.iter().enumerate() {
                 let (folder, pattern) = match source.glob.rsplit_once('/') {

@@ -3,7 +3,7 @@
 
 use anyhow::{Result, anyhow};
 
-use crate::config::{MethodConfig, RangeConfig};
+use crate::config::{MethodConfig, MethodKind, RangeConfig};
 use crate::dataset::Shape;
 use crate::store::{Cache, bytes_to_f64s, f64s_to_bytes, sha256_hex};
 
@@ -29,26 +29,24 @@ pub enum Description {
 impl Method {
     /// The method a config entry describes; `seed` is the experiment's.
     pub fn from_config(config: &MethodConfig, seed: u64) -> Method {
-        match config {
-            MethodConfig::D2 {
-                n_points,
-                n_pairs,
-                n_bins,
-                range,
-                ..
-            } => Method::D2 {
-                name: config.name(),
-                params: descriptors::D2Params {
-                    n_points: *n_points,
-                    n_pairs: *n_pairs,
-                    n_bins: *n_bins,
-                    range: match range {
-                        RangeConfig::Fixed(max) => descriptors::D2Range::Fixed(*max),
-                        RangeConfig::Named(_) => descriptors::D2Range::PerPair,
+        let r = config.resolved();
+        match r.kind {
+            MethodKind::D2 => {
+                let d = descriptors::D2Params::default();
+                Method::D2 {
+                    name: r.name(),
+                    params: descriptors::D2Params {
+                        n_points: r.n_points.unwrap_or(d.n_points),
+                        n_pairs: r.n_pairs.unwrap_or(d.n_pairs),
+                        n_bins: r.n_bins.unwrap_or(d.n_bins),
+                        range: match r.range {
+                            Some(RangeConfig::Fixed(max)) => descriptors::D2Range::Fixed(max),
+                            _ => descriptors::D2Range::PerPair,
+                        },
+                        seed,
                     },
-                    seed,
-                },
-            },
+                }
+            }
         }
     }
 

@@ -106,3 +106,83 @@ fn read_checkpoint(path: &Path, run_key: &str) -> HashMap<(usize, usize), f64> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    use super::*;
+
+    fn value(i: usize, j: usize) -> f64 {
+        // Values that need full precision to round-trip.
+        (i as f64 + 1.0).sqrt() * (j as f64 + 0.5).ln() / 3.0
+    }
+
+    #[test]
+    fn an_interrupted_run_resumes_bit_for_bit() {
+        let dir = std::env::temp_dir().join(format!("tisim-pairwise-{}", std::process::id()));
+        let checkpoint = dir.join("m.pairs");
+        let _ = std::fs::remove_file(&checkpoint);
+        let n = 40;
+        let bar = ProgressBar::hidden();
+
+        let (expected, _) = pairwise(n, false, &dir.join("full.pairs"), "key", &bar, |i, j| {
+            Ok(value(i, j))
+        })
+        .unwrap();
+
+        // The first run fails part-way: some batches are already checkpointed.
+        let calls = AtomicUsize::new(0);
+        let failing = pairwise(n, false, &checkpoint, "key", &bar, |i, j| {
+            if calls.fetch_add(1, Ordering::SeqCst) >= 700 {
+                anyhow::bail!("killed");
+            }
+            Ok(value(i, j))
+        });
+        assert!(failing.is_err());
+        assert!(checkpoint.exists());
+
+        // A torn last line, as a kill in the middle of a write leaves it.
+        let mut file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&checkpoint)
+            .unwrap();
+        file.write_all(b"39 38 0.12").unwrap();
+        drop(file);
+
+        let recomputed = AtomicUsize::new(0);
+        let (resumed, n_resumed) = pairwise(n, false, &checkpoint, "key", &bar, |i, j| {
+            recomputed.fetch_add(1, Ordering::SeqCst);
+            Ok(value(i, j))
+        })
+        .unwrap();
+        assert!(n_resumed >= 16, "whole batches were kept");
+        assert_eq!(n_resumed + recomputed.load(Ordering::SeqCst), n * (n - 1));
+        assert_eq!(resumed, expected, "bit for bit");
+
+        // A checkpoint of another run (different key) is ignored.
+        let (again, n_resumed) = pairwise(n, false, &checkpoint, "other key", &bar, |i, j| {
+            Ok(value(i, j))
+        })
+        .unwrap();
+        assert_eq!(n_resumed, 0);
+        assert_eq!(again, expected);
+    }
+
+    #[test]
+    fn symmetric_runs_fill_both_triangles() {
+        let dir = std::env::temp_dir().join(format!("tisim-pairwise-sym-{}", std::process::id()));
+        let (m, _) = pairwise(
+            5,
+            true,
+            &dir.join("s.pairs"),
+            "k",
+            &ProgressBar::hidden(),
+            |i, j| Ok((i * 10 + j) as f64),
+        )
+        .unwrap();
+        assert_eq!(m[1 * 5 + 3], 13.0);
+        assert_eq!(m[3 * 5 + 1], 13.0);
+        assert_eq!(m[2 * 5 + 2], 0.0);
+    }
+}

@@ -47,7 +47,10 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     let out = options.results_root.join(&config.name);
     let cache = Cache::new(options.results_root.join("cache"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_text(&out.join("config.toml"), &toml::to_string_pretty(&config)?)?;
+    write_text(
+        &out.join("config.toml"),
+        &toml::to_string_pretty(&config.resolved())?,
+    )?;
     let progress = Progress::new(options.quiet);
     let mut stages: Vec<(String, f64)> = Vec::new();
 
@@ -102,7 +105,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     stages.push(("plots".into(), started.elapsed().as_secs_f64()));
 
     write_text(&out.join("summary.csv"), &summary_csv(&results))?;
-    write_text(&out.join("summary.md"), &summary_md(&results))?;
+    write_text(&out.join("summary.md"), &summary_md(&results, true))?;
     write_text(
         &out.join("report.md"),
         &report_md(&config, &shapes, &results),
@@ -262,26 +265,34 @@ fn summary_csv(results: &[MethodResult]) -> String {
     text
 }
 
-fn summary_md(results: &[MethodResult]) -> String {
-    let mut text = String::from(
-        "| method | EER % | EER % without welded | AUC | NN | FT | ST | DCG | time (s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
+/// The summary table; with `timings`, a time column (which differs between reruns).
+fn summary_md(results: &[MethodResult], timings: bool) -> String {
+    let mut text =
+        String::from("| method | EER % | EER % without welded | AUC | NN | FT | ST | DCG |");
+    text.push_str(if timings { " time (s) |\n" } else { "\n" });
+    text.push_str("|---|---:|---:|---:|---:|---:|---:|---:|");
+    text.push_str(if timings { "---:|\n" } else { "\n" });
     for r in results {
+        let unwelded = r
+            .roc_unwelded
+            .as_ref()
+            .map(|c| percent(c.eer))
+            .unwrap_or_else(|| "–".into());
+        let retrieval = &r.retrieval;
         text.push_str(&format!(
-            "| {} | {} | {} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} |\n",
+            "| {} | {} | {unwelded} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} |",
             r.name,
             percent(r.roc.eer),
-            r.roc_unwelded
-                .as_ref()
-                .map(|c| percent(c.eer))
-                .unwrap_or_else(|| "–".into()),
             r.roc.auc,
-            r.retrieval.nearest_neighbor,
-            r.retrieval.first_tier,
-            r.retrieval.second_tier,
-            r.retrieval.dcg,
-            r.describe_seconds + r.compare_seconds,
+            retrieval.nearest_neighbor,
+            retrieval.first_tier,
+            retrieval.second_tier,
+            retrieval.dcg,
         ));
+        if timings {
+            text.push_str(&format!(" {:.1} |", r.describe_seconds + r.compare_seconds));
+        }
+        text.push('\n');
     }
     text
 }
@@ -293,15 +304,18 @@ fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> Str
     let n_welded = shapes.iter().filter(|s| s.welded).count();
     let mut text = format!("# {}\n\n{}\n\n", config.name, config.description);
     text.push_str(&format!(
-        "{} shapes in {} classes ({}), {} of them welded variants. Scale: {:?}.\n\n",
+        "{} shapes in {} classes ({}), {} of them welded variants. Scale normalisation: {}.\n\n",
         shapes.len(),
         classes.len(),
         classes.join(", "),
         n_welded,
-        config.preprocess.scale
+        serde_json::to_value(config.preprocess.scale)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default()
     ));
     text.push_str("## Summary\n\n");
-    text.push_str(&summary_md(results));
+    text.push_str(&summary_md(results, false));
     text.push_str("\nEER: equal error rate of the ROC over all pairs i < j (see the `eval` crate's `roc` module). NN, FT, ST, DCG: retrieval scores of the Princeton Shape Benchmark.\n\n");
     if config.output.plots {
         let ext = if config.output.formats.iter().any(|f| f == "png") {

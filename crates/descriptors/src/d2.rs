@@ -124,6 +124,11 @@ impl D2Descriptor {
         self.distances.last().copied().unwrap_or(0.0)
     }
 
+    /// The share of distances strictly below `x`.
+    pub fn cumulative_share_below(&self, x: f64) -> f64 {
+        self.distances.partition_point(|&d| d < x) as f64 / self.distances.len().max(1) as f64
+    }
+
     /// The normalised histogram (sums to 1) over `[0, max]` in `n_bins` bins; distances at or
     /// beyond `max` fall in the last bin.
     pub fn histogram(&self, n_bins: usize, max: f64) -> Vec<f64> {
@@ -153,16 +158,14 @@ pub fn d2_distance(a: &D2Descriptor, b: &D2Descriptor, params: &D2Params) -> Res
     if max <= 0.0 {
         return Ok(0.0);
     }
-    let (ha, hb) = (
-        a.histogram(params.n_bins, max),
-        b.histogram(params.n_bins, max),
-    );
+    // The cumulative histograms at each bin's upper edge, read off the sorted distances: the
+    // last bin takes everything beyond, so both end at 1 and its term vanishes.
     let width = max / params.n_bins as f64;
-    let (mut ca, mut cb, mut emd) = (0.0, 0.0, 0.0);
-    for (x, y) in ha.iter().zip(&hb) {
-        ca += x;
-        cb += y;
-        emd += (ca - cb).abs() * width;
-    }
+    let emd = (1..params.n_bins)
+        .map(|k| {
+            let edge = k as f64 * width;
+            (a.cumulative_share_below(edge) - b.cumulative_share_below(edge)).abs() * width
+        })
+        .sum();
     Ok(emd)
 }

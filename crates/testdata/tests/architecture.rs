@@ -13,7 +13,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("eval", &[]),
     ("descriptors", &["mesh"]),
     ("testdata", &[]),
-    ("tisim", &["mesh", "geodesic", "datasets", "descriptors", "eval"]),
+    (
+        "tisim",
+        &["mesh", "geodesic", "datasets", "descriptors", "eval"],
+    ),
 ];
 
 /// The binary: the one crate allowed the outer layer's dependencies.
