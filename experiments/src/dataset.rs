@@ -11,7 +11,7 @@ use crate::config::{
     ComponentsConfig, Config, DatasetKind, ScaleConfig, WeldingConfig, class_from_stem, glob_match,
 };
 use crate::progress::Progress;
-use crate::store::{Cache, mesh_hash, sha256_hex};
+use crate::store::{Cache, mesh_from_bytes, mesh_hash, mesh_to_bytes, sha256_hex};
 
 /// One shape of the experiment, ready for every method.
 #[derive(Debug, Clone)]
@@ -172,17 +172,21 @@ pub fn build(
                 Source::File(path) => {
                     let bytes = std::fs::read(&path)
                         .with_context(|| format!("cannot read {}", path.display()))?;
-                    let format = mesh::MeshFormat::from_path(&path)?;
-                    let soup =
-                        mesh::io::parse_polygons(&bytes, format, &mesh::Location::file(&path))?;
-                    let (m, report) =
-                        mesh::build_mesh(soup, &repair, &mesh::Location::file(&path))?;
-                    (
-                        m,
-                        path.display().to_string(),
-                        sha256_hex(&bytes),
-                        report.summary(),
-                    )
+                    let input_hash = sha256_hex(&bytes);
+                    let key = sha256_hex(format!("{input_hash}|{repair:?}").as_bytes());
+                    let (m, summary) =
+                        match cache.get("mesh", &key).and_then(|b| mesh_from_bytes(&b)) {
+                            Some(cached) => cached,
+                            None => {
+                                let format = mesh::MeshFormat::from_path(&path)?;
+                                let at = mesh::Location::file(&path);
+                                let soup = mesh::io::parse_polygons(&bytes, format, &at)?;
+                                let (m, report) = mesh::build_mesh(soup, &repair, &at)?;
+                                cache.put("mesh", &key, &mesh_to_bytes(&m, &report.summary()))?;
+                                (m, report.summary())
+                            }
+                        };
+                    (m, path.display().to_string(), input_hash, summary)
                 }
                 Source::Generated(m) => {
                     let hash = mesh_hash(&m);

@@ -103,3 +103,50 @@ pub fn bytes_to_f64s(bytes: &[u8]) -> Option<Vec<f64>> {
             .collect(),
     )
 }
+
+/// A mesh and a note (the repairs made when it was read) as bytes, for the cache.
+pub fn mesh_to_bytes(mesh: &mesh::Mesh, note: &str) -> Vec<u8> {
+    let mut bytes =
+        Vec::with_capacity(24 + note.len() + 24 * mesh.n_vertices() + 12 * mesh.n_triangles());
+    for count in [mesh.n_vertices(), mesh.n_triangles(), note.len()] {
+        bytes.extend_from_slice(&(count as u64).to_le_bytes());
+    }
+    bytes.extend_from_slice(note.as_bytes());
+    for p in mesh.positions() {
+        for c in p {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for t in mesh.triangles() {
+        for v in t {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    bytes
+}
+
+/// The inverse of [`mesh_to_bytes`]; `None` for bytes that are not such a record (a damaged
+/// cache entry is recomputed, never trusted).
+pub fn mesh_from_bytes(bytes: &[u8]) -> Option<(mesh::Mesh, String)> {
+    let word = |k: usize| -> Option<usize> {
+        Some(u64::from_le_bytes(bytes.get(8 * k..8 * k + 8)?.try_into().ok()?) as usize)
+    };
+    let (n_vertices, n_triangles, note_len) = (word(0)?, word(1)?, word(2)?);
+    let note_end = 24usize.checked_add(note_len)?;
+    let positions_end = note_end.checked_add(n_vertices.checked_mul(24)?)?;
+    let end = positions_end.checked_add(n_triangles.checked_mul(12)?)?;
+    if bytes.len() != end {
+        return None;
+    }
+    let note = String::from_utf8(bytes[24..note_end].to_vec()).ok()?;
+    let f = |i: usize| f64::from_le_bytes(bytes[i..i + 8].try_into().expect("8 bytes"));
+    let u = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
+    let positions = (0..n_vertices)
+        .map(|v| [0, 1, 2].map(|k| f(note_end + 24 * v + 8 * k)))
+        .collect();
+    let triangles = (0..n_triangles)
+        .map(|t| [0, 1, 2].map(|k| u(positions_end + 12 * t + 4 * k)))
+        .collect();
+    let mesh = mesh::Mesh::new(positions, triangles).ok()?;
+    Some((mesh, note))
+}
