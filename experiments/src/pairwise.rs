@@ -181,7 +181,7 @@ mod tests {
             |i, j| Ok((i * 10 + j) as f64),
         )
         .unwrap();
-        assert_eq!(m[1 * 5 + 3], 13.0);
+        assert_eq!(m[5 + 3], 13.0);
         assert_eq!(m[3 * 5 + 1], 13.0);
         assert_eq!(m[2 * 5 + 2], 0.0);
     }

@@ -2,6 +2,8 @@
 //! folder whose summary is sound, a rerun reproduces it byte for byte (timings aside), and bad
 //! configs fail with messages that name the problem.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
