@@ -214,6 +214,42 @@ pub enum RangeName {
 pub enum MethodKind {
     /// The D2 shape distribution (Osada et al. 2002) with the earth mover's distance.
     D2,
+    /// Extrinsic distance after ICP alignment (the paper's eqs. 5–8).
+    Icp,
+}
+
+/// ICP's error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IcpVariantConfig {
+    /// Closest points (Besl and McKay).
+    PointToPoint,
+    /// Tangent planes (Chen and Medioni).
+    PointToPlane,
+}
+
+/// Which extrinsic distance ICP reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IcpDistanceConfig {
+    /// Root mean square closest-point distance.
+    Rms,
+    /// The largest closest-point distance (non-symmetric Hausdorff, eq. 6).
+    Hausdorff,
+    /// Root mean square over the closest `1 - trim` share.
+    TrimmedRms,
+}
+
+/// How an asymmetric distance is made symmetric.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SymmetrizeConfig {
+    /// The larger of d(i, j) and d(j, i).
+    Max,
+    /// Their mean.
+    Mean,
+    /// The smaller.
+    Min,
 }
 
 /// One method and its parameters. Which keys belong to which kind is checked by
@@ -239,6 +275,33 @@ pub struct MethodConfig {
     /// D2: histogram range, `"per-pair"` or a number.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range: Option<RangeConfig>,
+    /// ICP: farthest-point samples per shape (the paper: 1000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_samples: Option<usize>,
+    /// ICP: `"point-to-point"` or `"point-to-plane"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<IcpVariantConfig>,
+    /// ICP: most iterations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<usize>,
+    /// ICP: relative improvement below which it stops.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// ICP: start from the principal-axis alignments.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub principal_axes: Option<bool>,
+    /// ICP: further random starting rotations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extra_rotations: Option<usize>,
+    /// ICP: share of the worst correspondences ignored (fit and `trimmed-rms`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trim: Option<f64>,
+    /// ICP: `"rms"`, `"hausdorff"` or `"trimmed-rms"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distance: Option<IcpDistanceConfig>,
+    /// Asymmetric methods (ICP): `"max"`, `"mean"` or `"min"` of d(i, j) and d(j, i).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetrize: Option<SymmetrizeConfig>,
 }
 
 impl MethodConfig {
@@ -246,6 +309,7 @@ impl MethodConfig {
     pub fn name(&self) -> String {
         self.name.clone().unwrap_or_else(|| match self.kind {
             MethodKind::D2 => "d2".into(),
+            MethodKind::Icp => "icp".into(),
         })
     }
 
@@ -256,6 +320,15 @@ impl MethodConfig {
             ("n_pairs", self.n_pairs.is_some()),
             ("n_bins", self.n_bins.is_some()),
             ("range", self.range.is_some()),
+            ("n_samples", self.n_samples.is_some()),
+            ("variant", self.variant.is_some()),
+            ("max_iterations", self.max_iterations.is_some()),
+            ("tolerance", self.tolerance.is_some()),
+            ("principal_axes", self.principal_axes.is_some()),
+            ("extra_rotations", self.extra_rotations.is_some()),
+            ("trim", self.trim.is_some()),
+            ("distance", self.distance.is_some()),
+            ("symmetrize", self.symmetrize.is_some()),
         ]
         .into_iter()
         .filter(|(_, set)| *set)
@@ -267,21 +340,63 @@ impl MethodConfig {
     fn allowed_keys(kind: MethodKind) -> &'static [&'static str] {
         match kind {
             MethodKind::D2 => &["n_points", "n_pairs", "n_bins", "range"],
+            MethodKind::Icp => &[
+                "n_samples",
+                "variant",
+                "max_iterations",
+                "tolerance",
+                "principal_axes",
+                "extra_rotations",
+                "trim",
+                "distance",
+                "symmetrize",
+            ],
         }
     }
 
     /// The same entry with every default written out.
     pub fn resolved(&self) -> MethodConfig {
+        let bare = MethodConfig {
+            kind: self.kind,
+            name: Some(self.name()),
+            n_points: None,
+            n_pairs: None,
+            n_bins: None,
+            range: None,
+            n_samples: None,
+            variant: None,
+            max_iterations: None,
+            tolerance: None,
+            principal_axes: None,
+            extra_rotations: None,
+            trim: None,
+            distance: None,
+            symmetrize: None,
+        };
         match self.kind {
             MethodKind::D2 => {
                 let d = descriptors::D2Params::default();
                 MethodConfig {
-                    kind: self.kind,
-                    name: Some(self.name()),
                     n_points: Some(self.n_points.unwrap_or(d.n_points)),
                     n_pairs: Some(self.n_pairs.unwrap_or(d.n_pairs)),
                     n_bins: Some(self.n_bins.unwrap_or(d.n_bins)),
                     range: Some(self.range.unwrap_or(RangeConfig::Named(RangeName::PerPair))),
+                    ..bare
+                }
+            }
+            MethodKind::Icp => {
+                let d = icp::IcpParams::default();
+                MethodConfig {
+                    n_samples: Some(self.n_samples.unwrap_or(1000)),
+                    variant: Some(self.variant.unwrap_or(IcpVariantConfig::PointToPoint)),
+                    max_iterations: Some(self.max_iterations.unwrap_or(d.max_iterations)),
+                    tolerance: Some(self.tolerance.unwrap_or(d.tolerance)),
+                    principal_axes: Some(self.principal_axes.unwrap_or(d.principal_axes)),
+                    extra_rotations: Some(self.extra_rotations.unwrap_or(d.extra_rotations)),
+                    trim: Some(self.trim.unwrap_or(0.1)),
+                    distance: Some(self.distance.unwrap_or(IcpDistanceConfig::Rms)),
+                    symmetrize: Some(self.symmetrize.unwrap_or(SymmetrizeConfig::Max)),
+                    ..bare
                 }
             }
         }
@@ -441,6 +556,28 @@ impl Config {
                     {
                         bail!(
                             "methods[{k}] ('{}'): range = {range}: expected \"per-pair\" or a number > 0",
+                            m.name()
+                        );
+                    }
+                }
+                MethodKind::Icp => {
+                    if r.n_samples.unwrap_or(0) < 3 {
+                        bail!("methods[{k}] ('{}'): n_samples must be >= 3", m.name());
+                    }
+                    if r.max_iterations.unwrap_or(0) == 0 {
+                        bail!("methods[{k}] ('{}'): max_iterations must be >= 1", m.name());
+                    }
+                    let tolerance = r.tolerance.unwrap_or(0.0);
+                    if !(tolerance.is_finite() && tolerance >= 0.0) {
+                        bail!(
+                            "methods[{k}] ('{}'): tolerance = {tolerance}: expected a number >= 0",
+                            m.name()
+                        );
+                    }
+                    let trim = r.trim.unwrap_or(0.0);
+                    if !(0.0..1.0).contains(&trim) {
+                        bail!(
+                            "methods[{k}] ('{}'): trim = {trim}: expected a share in [0, 1)",
                             m.name()
                         );
                     }

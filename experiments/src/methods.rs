@@ -3,7 +3,9 @@
 
 use anyhow::{Result, anyhow};
 
-use crate::config::{MethodConfig, MethodKind, RangeConfig};
+use crate::config::{
+    IcpDistanceConfig, IcpVariantConfig, MethodConfig, MethodKind, RangeConfig, SymmetrizeConfig,
+};
 use crate::dataset::Shape;
 use crate::store::{Cache, bytes_to_f64s, f64s_to_bytes, sha256_hex};
 
@@ -17,13 +19,36 @@ pub enum Method {
         /// Parameters.
         params: descriptors::D2Params,
     },
+    /// ICP on farthest-point samples.
+    Icp {
+        /// Label.
+        name: String,
+        /// Samples per shape.
+        n_samples: usize,
+        /// ICP parameters.
+        params: icp::IcpParams,
+        /// Which distance to report.
+        distance: IcpDistanceConfig,
+        /// How d(i, j) and d(j, i) are combined.
+        symmetrize: eval::Symmetrization,
+    },
 }
 
 /// One shape's description under one method.
-#[derive(Debug, Clone)]
 pub enum Description {
     /// D2's sorted distances.
     D2(descriptors::D2Descriptor),
+    /// ICP: the samples (with normals) as a prepared target.
+    Icp(icp::IcpTarget),
+}
+
+/// The result of comparing two descriptions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// The distance.
+    pub value: f64,
+    /// Whether an iterative solver converged (always true for closed-form methods).
+    pub converged: bool,
 }
 
 impl Method {
@@ -47,20 +72,52 @@ impl Method {
                     },
                 }
             }
+            MethodKind::Icp => {
+                let d = icp::IcpParams::default();
+                Method::Icp {
+                    name: r.name(),
+                    n_samples: r.n_samples.unwrap_or(1000),
+                    params: icp::IcpParams {
+                        variant: match r.variant {
+                            Some(IcpVariantConfig::PointToPlane) => icp::IcpVariant::PointToPlane,
+                            _ => icp::IcpVariant::PointToPoint,
+                        },
+                        max_iterations: r.max_iterations.unwrap_or(d.max_iterations),
+                        tolerance: r.tolerance.unwrap_or(d.tolerance),
+                        principal_axes: r.principal_axes.unwrap_or(d.principal_axes),
+                        extra_rotations: r.extra_rotations.unwrap_or(d.extra_rotations),
+                        trim: r.trim.unwrap_or(d.trim),
+                        seed,
+                        ..d
+                    },
+                    distance: r.distance.unwrap_or(IcpDistanceConfig::Rms),
+                    symmetrize: match r.symmetrize {
+                        Some(SymmetrizeConfig::Mean) => eval::Symmetrization::Mean,
+                        Some(SymmetrizeConfig::Min) => eval::Symmetrization::Min,
+                        _ => eval::Symmetrization::Max,
+                    },
+                }
+            }
         }
     }
 
     /// The label in outputs.
     pub fn name(&self) -> &str {
         match self {
-            Method::D2 { name, .. } => name,
+            Method::D2 { name, .. } | Method::Icp { name, .. } => name,
         }
     }
 
     /// Whether d(i, j) = d(j, i) by construction (then only i < j is computed).
     pub fn is_symmetric(&self) -> bool {
+        matches!(self, Method::D2 { .. })
+    }
+
+    /// How the raw matrix is made symmetric.
+    pub fn symmetrization(&self) -> eval::Symmetrization {
         match self {
-            Method::D2 { .. } => true,
+            Method::D2 { .. } => eval::Symmetrization::Max,
+            Method::Icp { symmetrize, .. } => *symmetrize,
         }
     }
 
@@ -71,6 +128,9 @@ impl Method {
                 "d2 v1 points={} pairs={} seed={}",
                 params.n_points, params.n_pairs, params.seed
             ),
+            Method::Icp { n_samples, .. } => {
+                format!("icp-samples v1 fps-dijkstra n={n_samples} first=vertex0")
+            }
         }
     }
 
@@ -83,6 +143,9 @@ impl Method {
                 params.n_bins,
                 params.range
             ),
+            Method::Icp {
+                params, distance, ..
+            } => format!("{} {params:?} distance={distance:?}", self.describe_key()),
         }
     }
 
@@ -91,32 +154,86 @@ impl Method {
         let key = sha256_hex(format!("{}|{}", shape.hash, self.describe_key()).as_bytes());
         let kind = match self {
             Method::D2 { .. } => "d2",
+            Method::Icp { .. } => "icp-samples",
         };
-        if let Some(values) = cache.get(kind, &key).and_then(|b| bytes_to_f64s(&b)) {
-            return Ok(match self {
-                Method::D2 { .. } => {
-                    Description::D2(descriptors::D2Descriptor { distances: values })
-                }
-            });
-        }
-        let (description, values) = match self {
-            Method::D2 { params, .. } => {
-                let d = descriptors::d2_describe(&shape.mesh, params)
-                    .map_err(|e| anyhow!("{}: {e}", shape.name))?;
-                let values = d.distances.clone();
-                (Description::D2(d), values)
+        let values = match cache.get(kind, &key).and_then(|b| bytes_to_f64s(&b)) {
+            Some(values) => values,
+            None => {
+                let values = match self {
+                    Method::D2 { params, .. } => {
+                        descriptors::d2_describe(&shape.mesh, params)
+                            .map_err(|e| anyhow!("{}: {e}", shape.name))?
+                            .distances
+                    }
+                    Method::Icp { n_samples, .. } => {
+                        sample_points_and_normals(&shape.mesh, *n_samples)
+                    }
+                };
+                cache.put(kind, &key, &f64s_to_bytes(&values))?;
+                values
             }
         };
-        cache.put(kind, &key, &f64s_to_bytes(&values))?;
-        Ok(description)
+        Ok(match self {
+            Method::D2 { .. } => Description::D2(descriptors::D2Descriptor { distances: values }),
+            Method::Icp { .. } => {
+                let (points, normals): (Vec<[f64; 3]>, Vec<[f64; 3]>) = values
+                    .chunks_exact(6)
+                    .map(|c| ([c[0], c[1], c[2]], [c[3], c[4], c[5]]))
+                    .unzip();
+                Description::Icp(icp::IcpTarget::new(points, Some(normals)))
+            }
+        })
     }
 
     /// The distance from one description to another.
-    pub fn compare(&self, a: &Description, b: &Description) -> Result<f64> {
+    pub fn compare(&self, a: &Description, b: &Description) -> Result<Comparison> {
         match (self, a, b) {
-            (Method::D2 { params, .. }, Description::D2(a), Description::D2(b)) => {
-                Ok(descriptors::d2_distance(a, b, params)?)
+            (Method::D2 { params, .. }, Description::D2(a), Description::D2(b)) => Ok(Comparison {
+                value: descriptors::d2_distance(a, b, params)?,
+                converged: true,
+            }),
+            (
+                Method::Icp {
+                    params, distance, ..
+                },
+                Description::Icp(source),
+                Description::Icp(target),
+            ) => {
+                let alignment = icp::align(source.points(), target, params)?;
+                let d = icp::extrinsic_distances(
+                    source.points(),
+                    &alignment.motion,
+                    target,
+                    params.trim,
+                );
+                let value = match distance {
+                    IcpDistanceConfig::Rms => d.rms,
+                    IcpDistanceConfig::Hausdorff => d.hausdorff,
+                    IcpDistanceConfig::TrimmedRms => d.trimmed_rms,
+                };
+                Ok(Comparison {
+                    value,
+                    converged: alignment.converged,
+                })
             }
+            _ => unreachable!("descriptions come from the same method"),
         }
     }
+}
+
+/// `n_samples` farthest-point samples (Dijkstra distances, first sample vertex 0) with their
+/// vertex normals, flattened as `x y z nx ny nz` per sample.
+fn sample_points_and_normals(mesh: &mesh::Mesh, n_samples: usize) -> Vec<f64> {
+    let solver = geodesic::Dijkstra::new(mesh);
+    let samples = geodesic::farthest_point_sampling(
+        &solver,
+        n_samples.min(mesh.n_vertices()),
+        geodesic::FirstSample::Vertex(0),
+    );
+    let normals = mesh.vertex_normals();
+    samples
+        .indices
+        .iter()
+        .flat_map(|&v| mesh.position(v).into_iter().chain(normals[v]))
+        .collect()
 }

@@ -1,6 +1,7 @@
 //! `tisim run CONFIG`: the whole pipeline, from the config to the results folder.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -37,6 +38,7 @@ struct MethodResult {
     describe_seconds: f64,
     compare_seconds: f64,
     resumed_pairs: usize,
+    non_converged: usize,
     compare_key: String,
 }
 
@@ -163,14 +165,23 @@ fn run_method(
     let run_key = sha256_hex(format!("{}|{}", method.compare_key(), hashes.join(",")).as_bytes());
     let checkpoint = out.join("partial").join(format!("{name}.pairs"));
     let bar = progress.stage(&format!("{name} compare"), 0);
+    // Counted over the pairs computed in this run (resumed pairs were counted before).
+    let non_converged = AtomicUsize::new(0);
     let (raw, resumed_pairs) = pairwise(
         shapes.len(),
         method.is_symmetric(),
         &checkpoint,
         &run_key,
         &bar,
-        |i, j| method.compare(&descriptions[i], &descriptions[j]),
+        |i, j| {
+            let c = method.compare(&descriptions[i], &descriptions[j])?;
+            if !c.converged {
+                non_converged.fetch_add(1, Ordering::Relaxed);
+            }
+            Ok(c.value)
+        },
     )?;
+    let non_converged = non_converged.into_inner();
     let compare_seconds = started.elapsed().as_secs_f64();
 
     let names: Vec<String> = shapes.iter().map(|s| s.name.clone()).collect();
@@ -180,7 +191,7 @@ fn run_method(
         shapes.iter().map(|s| s.welded).collect(),
         raw,
     )?;
-    let symmetric = matrix.symmetrized(eval::Symmetrization::Max);
+    let symmetric = matrix.symmetrized(method.symmetrization());
     let distances = out.join("distances");
     write_text(
         &distances.join(format!("{name}.csv")),
@@ -216,6 +227,7 @@ fn run_method(
         describe_seconds,
         compare_seconds,
         resumed_pairs,
+        non_converged,
         compare_key: method.compare_key(),
     })
 }
@@ -373,7 +385,7 @@ fn manifest(
         "methods": results.iter().map(|r| json!({
             "name": r.name,
             "parameters": r.compare_key,
-            "non_converged": 0,
+            "non_converged": r.non_converged,
             "resumed_pairs": r.resumed_pairs,
             "eer": r.roc.eer,
             "auc": r.roc.auc,

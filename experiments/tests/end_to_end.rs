@@ -29,6 +29,9 @@ max_gap = 0.1
 kind = "d2"
 n_points = 512
 n_pairs = 20000
+[[methods]]
+kind = "icp"
+n_samples = 150
 [output]
 formats = ["png"]
 "#;
@@ -162,8 +165,8 @@ fn config_errors_name_the_key() {
     );
     assert!(no_data.contains("TISIM_DATA_DIR"), "{no_data}");
     let missing =
-        run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"icp\"\n");
-    assert!(missing.contains("icp"), "{missing}");
+        run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"gmds\"\n");
+    assert!(missing.contains("gmds"), "{missing}");
 }
 
 #[test]

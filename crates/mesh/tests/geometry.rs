@@ -180,3 +180,54 @@ fn writers_round_trip_bit_for_bit() {
     mesh::write_mesh(&mesh, &dir.join("again.off")).unwrap();
     assert!(mesh::write_mesh(&mesh, &dir.join("cube.ply")).is_err());
 }
+
+fn random_motion(rng: &mut mesh::SplitMix64) -> mesh::RigidMotion {
+    let q = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
+    let mut m = mesh::RigidMotion::from_quaternion(q);
+    m.translation = [rng.normal() * 5.0, rng.normal(), rng.normal() * 2.0];
+    m
+}
+
+#[test]
+fn best_rigid_motion_recovers_a_known_motion() {
+    let mut rng = mesh::SplitMix64::new(17);
+    for _ in 0..50 {
+        let points: Vec<[f64; 3]> = (0..30)
+            .map(|_| [rng.normal(), rng.normal() * 2.0, rng.normal() * 0.5])
+            .collect();
+        let truth = random_motion(&mut rng);
+        let moved: Vec<[f64; 3]> = points.iter().map(|&p| truth.apply(p)).collect();
+        let found = mesh::best_rigid_motion(&points, &moved, None);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((found.rotation[i][j] - truth.rotation[i][j]).abs() < 1e-10);
+            }
+            assert!((found.translation[i] - truth.translation[i]).abs() < 1e-10);
+        }
+        // Composition and inverse.
+        let back = truth.inverse().after(&truth);
+        assert!(back.rotation_angle() < 1e-7 && back.translation.iter().all(|c| c.abs() < 1e-10));
+    }
+    // A mirrored point set is matched by a rotation, never a reflection.
+    let points: Vec<[f64; 3]> = (0..20)
+        .map(|_| [rng.normal(), rng.normal(), rng.normal()])
+        .collect();
+    let mirrored: Vec<[f64; 3]> = points.iter().map(|p| [-p[0], p[1], p[2]]).collect();
+    let r = mesh::best_rigid_motion(&points, &mirrored, None).rotation;
+    let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+        - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+        + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+    assert!((det - 1.0).abs() < 1e-10);
+}
+
+#[test]
+fn symmetric_eigen_decomposes() {
+    let a = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 1.0]];
+    let (values, v) = mesh::symmetric_eigen(a);
+    for k in 0..3 {
+        for i in 0..3 {
+            let av: f64 = (0..3).map(|j| a[i][j] * v[j][k]).sum();
+            assert!((av - values[k] * v[i][k]).abs() < 1e-12);
+        }
+    }
+}

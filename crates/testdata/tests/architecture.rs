@@ -12,6 +12,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("datasets", &["mesh", "geodesic"]),
     ("eval", &[]),
     ("descriptors", &["mesh"]),
+    ("icp", &["mesh"]),
     ("testdata", &[]),
     (
         "tisim",
