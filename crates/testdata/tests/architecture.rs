@@ -16,7 +16,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("testdata", &[]),
     (
         "tisim",
-        &["mesh", "geodesic", "datasets", "descriptors", "eval"],
+        &["mesh", "geodesic", "datasets", "descriptors", "eval", "icp"],
     ),
 ];
 

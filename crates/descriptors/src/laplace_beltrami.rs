@@ -1,0 +1,124 @@
+//! Linear finite elements for the Laplace–Beltrami operator on a triangle mesh: the cotangent
+//! stiffness matrix `L` and the mass matrix `M` (consistent, or lumped), so that the
+//! eigenproblem `L φ = λ M φ` has the surface's Laplace–Beltrami eigenvalues as its solutions
+//! (Reuter, Wolter and Peinecke 2006 with linear elements; Pinkall and Polthier 1993).
+
+use mesh::{Mesh, vec3};
+
+/// A symmetric sparse matrix in the mesh's vertex-adjacency layout: a diagonal, and one value per
+/// neighbour of each vertex (`offsets`/`neighbors` as in `mesh::Adjacency`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct VertexMatrix {
+    /// Diagonal entries.
+    pub diagonal: Vec<f64>,
+    /// `n_vertices + 1` offsets into `neighbors` and `values`.
+    pub offsets: Vec<u32>,
+    /// Column of each off-diagonal entry.
+    pub neighbors: Vec<u32>,
+    /// Off-diagonal values.
+    pub values: Vec<f64>,
+}
+
+impl VertexMatrix {
+    fn zeros(mesh: &Mesh) -> Self {
+        let adjacency = mesh.vertex_adjacency();
+        Self {
+            diagonal: vec![0.0; mesh.n_vertices()],
+            values: vec![0.0; adjacency.neighbors.len()],
+            offsets: adjacency.offsets,
+            neighbors: adjacency.neighbors,
+        }
+    }
+
+    fn add(&mut self, i: usize, j: usize, value: f64) {
+        if i == j {
+            self.diagonal[i] += value;
+            return;
+        }
+        let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
+        let slot = self.neighbors[range.clone()]
+            .binary_search(&(j as u32))
+            .expect("j is a neighbour of i");
+        self.values[range.start + slot] += value;
+    }
+
+    /// Number of rows.
+    pub fn n(&self) -> usize {
+        self.diagonal.len()
+    }
+
+    /// `y = self · x`.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        for i in 0..self.n() {
+            let mut sum = self.diagonal[i] * x[i];
+            for k in self.offsets[i] as usize..self.offsets[i + 1] as usize {
+                sum += self.values[k] * x[self.neighbors[k] as usize];
+            }
+            y[i] = sum;
+        }
+    }
+
+    /// The entries `(row, column, value)` of `a · self + b · other` in the lower triangle
+    /// (row >= column), each once; both must share the layout.
+    pub fn lower_triplets_of_combination(
+        &self,
+        a: f64,
+        other: &VertexMatrix,
+        b: f64,
+    ) -> Vec<(usize, usize, f64)> {
+        let mut triplets = Vec::with_capacity(self.n() + self.values.len() / 2);
+        for i in 0..self.n() {
+            triplets.push((i, i, a * self.diagonal[i] + b * other.diagonal[i]));
+            for k in self.offsets[i] as usize..self.offsets[i + 1] as usize {
+                let j = self.neighbors[k] as usize;
+                if j < i {
+                    triplets.push((i, j, a * self.values[k] + b * other.values[k]));
+                }
+            }
+        }
+        triplets
+    }
+}
+
+/// The cotangent stiffness matrix (positive semi-definite: `L_ij = -(cot α + cot β) / 2`).
+pub fn stiffness_matrix(mesh: &Mesh) -> VertexMatrix {
+    let mut l = VertexMatrix::zeros(mesh);
+    for f in 0..mesh.n_triangles() {
+        let t = mesh.triangles()[f].map(|v| v as usize);
+        let p = mesh.triangle_corners(f);
+        let area2 = vec3::norm(vec3::triangle_area_vector(p[0], p[1], p[2]));
+        if area2 == 0.0 {
+            continue;
+        }
+        for k in 0..3 {
+            // The edge opposite corner k, and the cotangent of the angle at k.
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let (u, v) = (vec3::sub(p[i], p[k]), vec3::sub(p[j], p[k]));
+            let w = 0.5 * vec3::dot(u, v) / area2;
+            l.add(t[i], t[j], -w);
+            l.add(t[j], t[i], -w);
+            l.add(t[i], t[i], w);
+            l.add(t[j], t[j], w);
+        }
+    }
+    l
+}
+
+/// The mass matrix: consistent (`area/6` on the diagonal, `area/12` off it, per triangle) or
+/// lumped (`area/3` per corner on the diagonal).
+pub fn mass_matrix(mesh: &Mesh, lumped: bool) -> VertexMatrix {
+    let mut m = VertexMatrix::zeros(mesh);
+    for (f, area) in mesh.face_areas().iter().enumerate() {
+        let t = mesh.triangles()[f].map(|v| v as usize);
+        for a in 0..3 {
+            if lumped {
+                m.add(t[a], t[a], area / 3.0);
+                continue;
+            }
+            for b in 0..3 {
+                m.add(t[a], t[b], if a == b { area / 6.0 } else { area / 12.0 });
+            }
+        }
+    }
+    m
+}

@@ -1,0 +1,127 @@
+//! Shape-DNA (Reuter, Wolter and Peinecke, "Laplace–Beltrami spectra as 'Shape-DNA' of surfaces
+//! and solids", Computer-Aided Design 38(4), 2006): the first eigenvalues of the
+//! Laplace–Beltrami operator, computed with linear finite elements on the mesh, normalised for
+//! scale by the surface area, and compared by the Euclidean norm (as in the paper,
+//! section 5.3) or by the relative difference.
+
+use mesh::Mesh;
+
+use crate::eigen::{EigenError, EigenParams, smallest_eigenvalues};
+use crate::laplace_beltrami::{mass_matrix, stiffness_matrix};
+
+/// How two spectra are compared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SpectrumComparison {
+    /// `‖a − b‖₂`.
+    #[default]
+    Euclidean,
+    /// `Σ |a_i − b_i| / (a_i + b_i)`.
+    Relative,
+}
+
+/// Shape-DNA parameters (the paper: the first 20 nonzero eigenvalues, Euclidean norm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeDnaParams {
+    /// Nonzero eigenvalues kept (the zero one of a closed surface is dropped).
+    pub n_eigenvalues: usize,
+    /// Lumped (diagonal) mass matrix instead of the consistent one.
+    pub lumped_mass: bool,
+    /// Multiply eigenvalues by the surface area (Reuter's scale normalisation).
+    pub normalize_area: bool,
+    /// Divide the i-th eigenvalue by i (so that all indices weigh alike: Weyl's law).
+    pub reweight: bool,
+    /// Comparison of two spectra.
+    pub comparison: SpectrumComparison,
+    /// The eigensolver.
+    pub eigen: EigenParams,
+}
+
+impl Default for ShapeDnaParams {
+    fn default() -> Self {
+        Self {
+            n_eigenvalues: 20,
+            lumped_mass: false,
+            normalize_area: true,
+            reweight: false,
+            comparison: SpectrumComparison::Euclidean,
+            eigen: EigenParams::default(),
+        }
+    }
+}
+
+/// A shape's Shape-DNA: its normalised nonzero eigenvalues, increasing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeDna {
+    /// The descriptor.
+    pub values: Vec<f64>,
+    /// Whether the eigensolver converged.
+    pub converged: bool,
+}
+
+/// The `n` smallest Laplace–Beltrami eigenvalues of a mesh (zero included), unnormalised.
+pub fn laplace_beltrami_spectrum(
+    mesh: &Mesh,
+    n: usize,
+    lumped_mass: bool,
+    eigen: &EigenParams,
+) -> Result<crate::eigen::Spectrum, EigenError> {
+    let l = stiffness_matrix(mesh);
+    let m = mass_matrix(mesh, lumped_mass);
+    smallest_eigenvalues(
+        &l,
+        &m,
+        mesh.total_area(),
+        &EigenParams {
+            n_eigenvalues: n,
+            ..eigen.clone()
+        },
+    )
+}
+
+/// Describes a shape.
+pub fn shape_dna(mesh: &Mesh, params: &ShapeDnaParams) -> Result<ShapeDna, EigenError> {
+    let spectrum = laplace_beltrami_spectrum(
+        mesh,
+        params.n_eigenvalues + 1,
+        params.lumped_mass,
+        &params.eigen,
+    )?;
+    let area = mesh.total_area();
+    let values = spectrum.eigenvalues[1..]
+        .iter()
+        .enumerate()
+        .map(|(i, &lambda)| {
+            let scaled = if params.normalize_area {
+                lambda * area
+            } else {
+                lambda
+            };
+            if params.reweight {
+                scaled / (i + 1) as f64
+            } else {
+                scaled
+            }
+        })
+        .collect();
+    Ok(ShapeDna {
+        values,
+        converged: spectrum.converged,
+    })
+}
+
+/// The distance between two descriptors.
+pub fn shape_dna_distance(a: &ShapeDna, b: &ShapeDna, comparison: SpectrumComparison) -> f64 {
+    let pairs = a.values.iter().zip(&b.values);
+    match comparison {
+        SpectrumComparison::Euclidean => pairs.map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt(),
+        SpectrumComparison::Relative => pairs
+            .map(|(x, y)| {
+                if x + y == 0.0 {
+                    0.0
+                } else {
+                    (x - y).abs() / (x + y).abs()
+                }
+            })
+            .sum(),
+    }
+}
