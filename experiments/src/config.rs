@@ -216,6 +216,18 @@ pub enum MethodKind {
     D2,
     /// Extrinsic distance after ICP alignment (the paper's eqs. 5–8).
     Icp,
+    /// Shape-DNA: the first Laplace–Beltrami eigenvalues (Reuter et al. 2006).
+    ShapeDna,
+}
+
+/// How two Shape-DNA spectra are compared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpectrumComparisonConfig {
+    /// The Euclidean norm of the difference (the paper).
+    Euclidean,
+    /// The sum of relative differences.
+    Relative,
 }
 
 /// ICP's error.
@@ -302,6 +314,21 @@ pub struct MethodConfig {
     /// Asymmetric methods (ICP): `"max"`, `"mean"` or `"min"` of d(i, j) and d(j, i).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symmetrize: Option<SymmetrizeConfig>,
+    /// Shape-DNA: nonzero eigenvalues kept (the paper: 20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_eigenvalues: Option<usize>,
+    /// Shape-DNA: lumped instead of consistent mass matrix.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lumped_mass: Option<bool>,
+    /// Shape-DNA: multiply eigenvalues by the area (scale invariance).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normalize_area: Option<bool>,
+    /// Shape-DNA: divide the i-th eigenvalue by i.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reweight: Option<bool>,
+    /// Shape-DNA: `"euclidean"` or `"relative"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub comparison: Option<SpectrumComparisonConfig>,
 }
 
 impl MethodConfig {
@@ -310,6 +337,7 @@ impl MethodConfig {
         self.name.clone().unwrap_or_else(|| match self.kind {
             MethodKind::D2 => "d2".into(),
             MethodKind::Icp => "icp".into(),
+            MethodKind::ShapeDna => "shape-dna".into(),
         })
     }
 
@@ -329,6 +357,11 @@ impl MethodConfig {
             ("trim", self.trim.is_some()),
             ("distance", self.distance.is_some()),
             ("symmetrize", self.symmetrize.is_some()),
+            ("n_eigenvalues", self.n_eigenvalues.is_some()),
+            ("lumped_mass", self.lumped_mass.is_some()),
+            ("normalize_area", self.normalize_area.is_some()),
+            ("reweight", self.reweight.is_some()),
+            ("comparison", self.comparison.is_some()),
         ]
         .into_iter()
         .filter(|(_, set)| *set)
@@ -351,6 +384,13 @@ impl MethodConfig {
                 "distance",
                 "symmetrize",
             ],
+            MethodKind::ShapeDna => &[
+                "n_eigenvalues",
+                "lumped_mass",
+                "normalize_area",
+                "reweight",
+                "comparison",
+            ],
         }
     }
 
@@ -372,6 +412,11 @@ impl MethodConfig {
             trim: None,
             distance: None,
             symmetrize: None,
+            n_eigenvalues: None,
+            lumped_mass: None,
+            normalize_area: None,
+            reweight: None,
+            comparison: None,
         };
         match self.kind {
             MethodKind::D2 => {
@@ -396,6 +441,20 @@ impl MethodConfig {
                     trim: Some(self.trim.unwrap_or(0.1)),
                     distance: Some(self.distance.unwrap_or(IcpDistanceConfig::Rms)),
                     symmetrize: Some(self.symmetrize.unwrap_or(SymmetrizeConfig::Max)),
+                    ..bare
+                }
+            }
+            MethodKind::ShapeDna => {
+                let d = descriptors::ShapeDnaParams::default();
+                MethodConfig {
+                    n_eigenvalues: Some(self.n_eigenvalues.unwrap_or(d.n_eigenvalues)),
+                    lumped_mass: Some(self.lumped_mass.unwrap_or(d.lumped_mass)),
+                    normalize_area: Some(self.normalize_area.unwrap_or(d.normalize_area)),
+                    reweight: Some(self.reweight.unwrap_or(d.reweight)),
+                    comparison: Some(
+                        self.comparison
+                            .unwrap_or(SpectrumComparisonConfig::Euclidean),
+                    ),
                     ..bare
                 }
             }
@@ -580,6 +639,11 @@ impl Config {
                             "methods[{k}] ('{}'): trim = {trim}: expected a share in [0, 1)",
                             m.name()
                         );
+                    }
+                }
+                MethodKind::ShapeDna => {
+                    if r.n_eigenvalues.unwrap_or(0) == 0 {
+                        bail!("methods[{k}] ('{}'): n_eigenvalues must be >= 1", m.name());
                     }
                 }
             }

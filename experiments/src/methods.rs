@@ -4,7 +4,8 @@
 use anyhow::{Result, anyhow};
 
 use crate::config::{
-    IcpDistanceConfig, IcpVariantConfig, MethodConfig, MethodKind, RangeConfig, SymmetrizeConfig,
+    IcpDistanceConfig, IcpVariantConfig, MethodConfig, MethodKind, RangeConfig,
+    SpectrumComparisonConfig, SymmetrizeConfig,
 };
 use crate::dataset::Shape;
 use crate::store::{Cache, bytes_to_f64s, f64s_to_bytes, sha256_hex};
@@ -32,6 +33,13 @@ pub enum Method {
         /// How d(i, j) and d(j, i) are combined.
         symmetrize: eval::Symmetrization,
     },
+    /// Shape-DNA.
+    ShapeDna {
+        /// Label.
+        name: String,
+        /// Parameters.
+        params: descriptors::ShapeDnaParams,
+    },
 }
 
 /// One shape's description under one method.
@@ -40,6 +48,8 @@ pub enum Description {
     D2(descriptors::D2Descriptor),
     /// ICP: the samples (with normals) as a prepared target.
     Icp(icp::IcpTarget),
+    /// Shape-DNA's normalised eigenvalues.
+    ShapeDna(descriptors::ShapeDna),
 }
 
 /// The result of comparing two descriptions.
@@ -98,25 +108,46 @@ impl Method {
                     },
                 }
             }
+            MethodKind::ShapeDna => {
+                let d = descriptors::ShapeDnaParams::default();
+                Method::ShapeDna {
+                    name: r.name(),
+                    params: descriptors::ShapeDnaParams {
+                        n_eigenvalues: r.n_eigenvalues.unwrap_or(d.n_eigenvalues),
+                        lumped_mass: r.lumped_mass.unwrap_or(d.lumped_mass),
+                        normalize_area: r.normalize_area.unwrap_or(d.normalize_area),
+                        reweight: r.reweight.unwrap_or(d.reweight),
+                        comparison: match r.comparison {
+                            Some(SpectrumComparisonConfig::Relative) => {
+                                descriptors::SpectrumComparison::Relative
+                            }
+                            _ => descriptors::SpectrumComparison::Euclidean,
+                        },
+                        eigen: descriptors::EigenParams { seed, ..d.eigen },
+                    },
+                }
+            }
         }
     }
 
     /// The label in outputs.
     pub fn name(&self) -> &str {
         match self {
-            Method::D2 { name, .. } | Method::Icp { name, .. } => name,
+            Method::D2 { name, .. } | Method::Icp { name, .. } | Method::ShapeDna { name, .. } => {
+                name
+            }
         }
     }
 
     /// Whether d(i, j) = d(j, i) by construction (then only i < j is computed).
     pub fn is_symmetric(&self) -> bool {
-        matches!(self, Method::D2 { .. })
+        matches!(self, Method::D2 { .. } | Method::ShapeDna { .. })
     }
 
     /// How the raw matrix is made symmetric.
     pub fn symmetrization(&self) -> eval::Symmetrization {
         match self {
-            Method::D2 { .. } => eval::Symmetrization::Max,
+            Method::D2 { .. } | Method::ShapeDna { .. } => eval::Symmetrization::Max,
             Method::Icp { symmetrize, .. } => *symmetrize,
         }
     }
@@ -131,6 +162,14 @@ impl Method {
             Method::Icp { n_samples, .. } => {
                 format!("icp-samples v1 fps-dijkstra n={n_samples} first=vertex0")
             }
+            Method::ShapeDna { params, .. } => format!(
+                "shape-dna v1 n={} lumped={} area={} reweight={} eigen={:?}",
+                params.n_eigenvalues,
+                params.lumped_mass,
+                params.normalize_area,
+                params.reweight,
+                params.eigen
+            ),
         }
     }
 
@@ -146,6 +185,9 @@ impl Method {
             Method::Icp {
                 params, distance, ..
             } => format!("{} {params:?} distance={distance:?}", self.describe_key()),
+            Method::ShapeDna { params, .. } => {
+                format!("{} comparison={:?}", self.describe_key(), params.comparison)
+            }
         }
     }
 
@@ -155,6 +197,7 @@ impl Method {
         let kind = match self {
             Method::D2 { .. } => "d2",
             Method::Icp { .. } => "icp-samples",
+            Method::ShapeDna { .. } => "shape-dna",
         };
         let values = match cache.get(kind, &key).and_then(|b| bytes_to_f64s(&b)) {
             Some(values) => values,
@@ -167,6 +210,13 @@ impl Method {
                     }
                     Method::Icp { n_samples, .. } => {
                         sample_points_and_normals(&shape.mesh, *n_samples)
+                    }
+                    Method::ShapeDna { params, .. } => {
+                        let dna = descriptors::shape_dna(&shape.mesh, params)
+                            .map_err(|e| anyhow!("{}: {e}", shape.name))?;
+                        // The convergence flag travels as a last value.
+                        let flag = if dna.converged { 1.0 } else { 0.0 };
+                        dna.values.iter().copied().chain([flag]).collect()
                     }
                 };
                 cache.put(kind, &key, &f64s_to_bytes(&values))?;
@@ -181,6 +231,15 @@ impl Method {
                     .map(|c| ([c[0], c[1], c[2]], [c[3], c[4], c[5]]))
                     .unzip();
                 Description::Icp(icp::IcpTarget::new(points, Some(normals)))
+            }
+            Method::ShapeDna { .. } => {
+                let (flag, values) = values
+                    .split_last()
+                    .ok_or_else(|| anyhow!("{}: empty Shape-DNA in the cache", shape.name))?;
+                Description::ShapeDna(descriptors::ShapeDna {
+                    values: values.to_vec(),
+                    converged: *flag == 1.0,
+                })
             }
         })
     }
@@ -216,6 +275,14 @@ impl Method {
                     converged: alignment.converged,
                 })
             }
+            (
+                Method::ShapeDna { params, .. },
+                Description::ShapeDna(a),
+                Description::ShapeDna(b),
+            ) => Ok(Comparison {
+                value: descriptors::shape_dna_distance(a, b, params.comparison),
+                converged: a.converged && b.converged,
+            }),
             _ => unreachable!("descriptions come from the same method"),
         }
     }

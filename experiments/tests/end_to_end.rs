@@ -32,6 +32,9 @@ n_pairs = 20000
 [[methods]]
 kind = "icp"
 n_samples = 150
+[[methods]]
+kind = "shape-dna"
+n_eigenvalues = 10
 [output]
 formats = ["png"]
 "#;

@@ -358,7 +358,9 @@ fn marching_tetrahedra(f: impl Fn(Vec3) -> f64, lo: Vec3, hi: Vec3, h: f64) -> M
         let key = (a.min(b), a.max(b));
         *edge_vertex.entry(key).or_insert_with(|| {
             let (fa, fb) = (values[key.0], values[key.1]);
-            let t = fa / (fa - fb);
+            // Crossings are kept away from the grid nodes, so that no triangle collapses to
+            // (nearly) zero area where the surface passes close to a node.
+            let t = (fa / (fa - fb)).clamp(0.1, 0.9);
             let (pa, pb) = (node_position(key.0), node_position(key.1));
             positions.push(vec3::add(pa, vec3::scale(vec3::sub(pb, pa), t)));
             (positions.len() - 1) as u32

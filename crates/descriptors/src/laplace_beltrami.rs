@@ -87,7 +87,12 @@ pub fn stiffness_matrix(mesh: &Mesh) -> VertexMatrix {
         let t = mesh.triangles()[f].map(|v| v as usize);
         let p = mesh.triangle_corners(f);
         let area2 = vec3::norm(vec3::triangle_area_vector(p[0], p[1], p[2]));
-        if area2 == 0.0 {
+        // A (nearly) collapsed triangle has unbounded cotangents and no area to carry them:
+        // its stiffness is left out rather than let round-off break positive definiteness.
+        let longest = (0..3)
+            .map(|k| vec3::distance(p[k], p[(k + 1) % 3]))
+            .fold(0.0, f64::max);
+        if area2 <= 1e-12 * longest * longest {
             continue;
         }
         for k in 0..3 {
