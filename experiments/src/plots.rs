@@ -9,6 +9,7 @@ use std::sync::Once;
 
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use eval::{DistanceMatrix, MdsEmbedding, RocCurve};
@@ -81,6 +82,20 @@ fn render(stem: &Path, formats: &[String], size: (u32, u32), figure: &impl Figur
     Ok(())
 }
 
+/// The legend box of a 2-D chart, top right.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
+}
+
 fn sorted_classes(matrix: &DistanceMatrix) -> Vec<String> {
     let mut classes: Vec<String> = matrix.classes().to_vec();
     classes.sort();
@@ -145,15 +160,7 @@ impl Figure for MdsMap<'_> {
                 .map(|&i| Circle::new((xs[i], ys[i]), 6, color.stroke_width(2)));
             chart.draw_series(hollow).map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        draw_legend(&mut chart)
     }
 }
 
@@ -218,15 +225,7 @@ impl Figure for RocPlot<'_> {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        draw_legend(&mut chart)
     }
 }
 

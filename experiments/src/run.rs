@@ -15,7 +15,7 @@ use crate::outputs::{matrix_csv, npy_bytes, write_text};
 use crate::pairwise::pairwise;
 use crate::plots;
 use crate::progress::Progress;
-use crate::store::{Cache, sha256_hex, write_atomic};
+use crate::store::{Cache, bytes_to_f64s, f64s_to_bytes, sha256_hex, write_atomic};
 
 /// Options of a run beyond the config.
 #[derive(Debug, Clone)]
@@ -165,23 +165,40 @@ fn run_method(
     let run_key = sha256_hex(format!("{}|{}", method.compare_key(), hashes.join(",")).as_bytes());
     let checkpoint = out.join("partial").join(format!("{name}.pairs"));
     let bar = progress.stage(&format!("{name} compare"), 0);
-    // Counted over the pairs computed in this run (resumed pairs were counted before).
-    let non_converged = AtomicUsize::new(0);
-    let (raw, resumed_pairs) = pairwise(
-        shapes.len(),
-        method.is_symmetric(),
-        &checkpoint,
-        &run_key,
-        &bar,
-        |i, j| {
-            let c = method.compare(&descriptions[i], &descriptions[j])?;
-            if !c.converged {
-                non_converged.fetch_add(1, Ordering::Relaxed);
-            }
-            Ok(c.value)
-        },
-    )?;
-    let non_converged = non_converged.into_inner();
+    // A finished matrix is cached under the run key (with its non-converged count last), so a
+    // rerun recomputes no pair.
+    let n = shapes.len();
+    let cached = cache
+        .get("pairs", &run_key)
+        .and_then(|b| bytes_to_f64s(&b))
+        .filter(|v| v.len() == n * n + 1);
+    let (raw, resumed_pairs, non_converged) = if let Some(mut values) = cached {
+        let non_converged = values.pop().unwrap_or(0.0) as usize;
+        bar.finish();
+        (values, n * (n - 1), non_converged)
+    } else {
+        // Counted over the pairs computed in this run (resumed pairs were counted before).
+        let non_converged = AtomicUsize::new(0);
+        let (raw, resumed_pairs) = pairwise(
+            n,
+            method.is_symmetric(),
+            &checkpoint,
+            &run_key,
+            &bar,
+            |i, j| {
+                let c = method.compare(&descriptions[i], &descriptions[j])?;
+                if !c.converged {
+                    non_converged.fetch_add(1, Ordering::Relaxed);
+                }
+                Ok(c.value)
+            },
+        )?;
+        let non_converged = non_converged.into_inner();
+        let mut record = raw.clone();
+        record.push(non_converged as f64);
+        cache.put("pairs", &run_key, &f64s_to_bytes(&record))?;
+        (raw, resumed_pairs, non_converged)
+    };
     let compare_seconds = started.elapsed().as_secs_f64();
 
     let names: Vec<String> = shapes.iter().map(|s| s.name.clone()).collect();
