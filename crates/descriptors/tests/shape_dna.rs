@@ -1,84 +1,12 @@
 //! Shape-DNA: the sphere's spectrum l(l+1)/r² with multiplicity 2l+1, approached as the mesh is
 //! refined; invariance under rigid motions; scale normalisation.
 
-use std::collections::HashMap;
-
 use descriptors::{
     EigenParams, ShapeDnaParams, SpectrumComparison, laplace_beltrami_spectrum, shape_dna,
     shape_dna_distance,
 };
-use mesh::{Mesh, RigidMotion, vec3};
-
-/// An icosphere of radius `r`: the icosahedron subdivided `levels` times, projected outward.
-fn icosphere(levels: usize, r: f64) -> Mesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut positions: Vec<[f64; 3]> = [
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ]
-    .iter()
-    .map(|&p| vec3::normalized(p))
-    .collect();
-    let mut faces: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut mid = |a: u32, b: u32, positions: &mut Vec<[f64; 3]>| {
-            *midpoint.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                positions.push(vec3::normalized(vec3::add(
-                    positions[a as usize],
-                    positions[b as usize],
-                )));
-                (positions.len() - 1) as u32
-            })
-        };
-        let mut next = Vec::with_capacity(faces.len() * 4);
-        for [a, b, c] in faces {
-            let (ab, bc, ca) = (
-                mid(a, b, &mut positions),
-                mid(b, c, &mut positions),
-                mid(c, a, &mut positions),
-            );
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        faces = next;
-    }
-    Mesh::new(
-        positions.iter().map(|&p| vec3::scale(p, r)).collect(),
-        faces,
-    )
-    .unwrap()
-}
+use mesh::RigidMotion;
+use mesh::primitives::icosphere;
 
 #[test]
 fn sphere_spectrum_converges_with_multiplicities() {

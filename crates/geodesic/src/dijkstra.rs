@@ -1,12 +1,11 @@
 //! Dijkstra's algorithm on the edge graph (Dijkstra 1959), single- and multi-source.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use mesh::Mesh;
 
 use crate::graph::EdgeGraph;
-use crate::solver::{DistanceSolver, Stop};
+use crate::solver::{DistanceSolver, Entry, Stop};
 
 /// Shortest paths along mesh edges. Exact on the graph; on the surface it overestimates the
 /// geodesic distance, typically by a few percent, because paths zig-zag along edges.
@@ -42,30 +41,6 @@ impl ShortestPathTree {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry {
-    distance: f64,
-    vertex: u32,
-}
-
-impl Eq for Entry {}
-
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Reversed: BinaryHeap is a max-heap and we want the nearest first.
-        other
-            .distance
-            .total_cmp(&self.distance)
-            .then_with(|| other.vertex.cmp(&self.vertex))
-    }
-}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
 impl Dijkstra {
     /// A solver on the edges of `mesh`.
     pub fn new(mesh: &Mesh) -> Self {
@@ -92,7 +67,7 @@ impl Dijkstra {
         let n = self.graph.n_vertices();
         let mut distances = vec![f64::INFINITY; n];
         let mut predecessors = vec![None; n];
-        self.run(sources, stop, &mut distances, Some(&mut predecessors));
+        self.run(sources, stop, &mut distances, Some(&mut predecessors), None);
         ShortestPathTree {
             distances,
             predecessors,
@@ -100,13 +75,15 @@ impl Dijkstra {
     }
 
     /// The core loop: `distances` starts as an upper bound (infinity, or an existing field that
-    /// is itself a graph distance) and is lowered. Only vertices whose value drops are expanded.
+    /// is itself a graph distance) and is lowered. Only vertices whose value drops are expanded;
+    /// they are appended to `lowered` if given.
     fn run(
         &self,
         sources: &[usize],
         stop: &Stop,
         distances: &mut [f64],
         mut predecessors: Option<&mut Vec<Option<u32>>>,
+        mut lowered: Option<&mut Vec<usize>>,
     ) {
         let mut heap = BinaryHeap::new();
         for &s in sources {
@@ -148,6 +125,9 @@ impl Dijkstra {
             }
             if stops_early {
                 settled[v] = true;
+            }
+            if let Some(l) = lowered.as_deref_mut() {
+                l.push(v);
             }
             if !is_target.is_empty() && is_target[v] {
                 is_target[v] = false;
@@ -191,13 +171,13 @@ impl DistanceSolver for Dijkstra {
 
     fn distances(&self, sources: &[usize], stop: &Stop) -> Vec<f64> {
         let mut distances = vec![f64::INFINITY; self.graph.n_vertices()];
-        self.run(sources, stop, &mut distances, None);
+        self.run(sources, stop, &mut distances, None, None);
         distances
     }
 
-    fn lower_field(&self, source: usize, field: &mut [f64]) {
+    fn lower_field(&self, source: usize, field: &mut [f64], lowered: &mut Vec<usize>) {
         // Exact pruning: a graph-distance field is 1-Lipschitz along edges, so wherever the
         // distance from `source` beats the field, it beats it along the whole path there.
-        self.run(&[source], &Stop::NEVER, field, None);
+        self.run(&[source], &Stop::NEVER, field, None, Some(lowered));
     }
 }

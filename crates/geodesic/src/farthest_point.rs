@@ -26,7 +26,13 @@ pub struct FarthestPointSamples {
     /// Each vertex's distance to its nearest sample (mesh units); infinite on components that
     /// hold no sample.
     pub distance_to_samples: Vec<f64>,
+    /// Each vertex's nearest sample, as a position in `indices` (its Voronoi cell);
+    /// [`NO_SAMPLE`] on components that hold no sample.
+    pub nearest_sample: Vec<u32>,
 }
+
+/// [`FarthestPointSamples::nearest_sample`] of a vertex no sample reaches.
+pub const NO_SAMPLE: u32 = u32::MAX;
 
 impl FarthestPointSamples {
     /// The covering radius r of all samples.
@@ -62,12 +68,18 @@ pub fn farthest_point_sampling(
         "first sample {first} out of range ({n} vertices)"
     );
     let mut field = vec![f64::INFINITY; n];
+    let mut nearest_sample = vec![NO_SAMPLE; n];
+    let mut lowered = Vec::new();
     let mut indices = Vec::with_capacity(n_samples);
     let mut covering_radii = Vec::with_capacity(n_samples);
     let mut next = first;
     loop {
+        lowered.clear();
+        solver.lower_field(next, &mut field, &mut lowered);
+        for &v in &lowered {
+            nearest_sample[v] = indices.len() as u32;
+        }
         indices.push(next);
-        solver.lower_field(next, &mut field);
         // The farthest reachable vertex; ties go to the smallest index, for determinism.
         let (far, radius) = field
             .iter()
@@ -87,5 +99,6 @@ pub fn farthest_point_sampling(
         indices,
         covering_radii,
         distance_to_samples: field,
+        nearest_sample,
     }
 }

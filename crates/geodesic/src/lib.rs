@@ -11,10 +11,12 @@
 
 mod dijkstra;
 mod farthest_point;
+mod fast_marching;
 mod graph;
 mod solver;
 
 pub use dijkstra::{Dijkstra, ShortestPathTree};
-pub use farthest_point::{FarthestPointSamples, FirstSample, farthest_point_sampling};
+pub use farthest_point::{FarthestPointSamples, FirstSample, NO_SAMPLE, farthest_point_sampling};
+pub use fast_marching::{FastMarching, FastMarchingOptions, StencilCounts, TriangleUpdate};
 pub use graph::EdgeGraph;
 pub use solver::{DistanceSolver, Stop};

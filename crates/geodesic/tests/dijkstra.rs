@@ -3,7 +3,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use geodesic::{Dijkstra, DistanceSolver, EdgeGraph, FirstSample, Stop, farthest_point_sampling};
-use mesh::{Mesh, RepairOptions, SplitMix64, read_mesh};
+use mesh::primitives::grid;
+use mesh::{RepairOptions, SplitMix64, read_mesh};
 
 fn random_graph(rng: &mut SplitMix64, n: usize, n_edges: usize) -> Vec<(u32, u32, f64)> {
     (0..n_edges)
@@ -85,7 +86,8 @@ fn matches_the_oracle_on_random_graphs() {
         // Lowering a field from another source equals the minimum of the two fields.
         let other = rng.below(n);
         let mut field = expected.clone();
-        solver.lower_field(other, &mut field);
+        let mut lowered = Vec::new();
+        solver.lower_field(other, &mut field, &mut lowered);
         let fresh = oracle(n, &edges, &[other]);
         let want: Vec<f64> = expected
             .iter()
@@ -93,6 +95,12 @@ fn matches_the_oracle_on_random_graphs() {
             .map(|(a, b)| a.min(*b))
             .collect();
         assert_eq!(field, want, "trial {trial}");
+        // ...and it names exactly the vertices that dropped, the source among them.
+        lowered.sort_unstable();
+        let dropped: Vec<usize> = (0..n)
+            .filter(|&v| fresh[v] < expected[v] || v == other)
+            .collect();
+        assert_eq!(lowered, dropped, "trial {trial}");
 
         // Early stops return exact distances where they report any.
         let radius = (rng.below(6)) as f64;
@@ -111,23 +119,6 @@ fn matches_the_oracle_on_random_graphs() {
             assert!(to_target[v].is_infinite() || to_target[v] == expected[v]);
         }
     }
-}
-
-/// An `n × n` grid of unit squares in the plane, each split into two triangles.
-fn grid(n: usize) -> Mesh {
-    let positions = (0..n * n)
-        .map(|i| [(i % n) as f64, (i / n) as f64, 0.0])
-        .collect();
-    let mut triangles = Vec::new();
-    for y in 0..n - 1 {
-        for x in 0..n - 1 {
-            let v = (y * n + x) as u32;
-            let n = n as u32;
-            triangles.push([v, v + 1, v + n + 1]);
-            triangles.push([v, v + n + 1, v + n]);
-        }
-    }
-    Mesh::new(positions, triangles).unwrap()
 }
 
 #[test]

@@ -8,6 +8,7 @@
 pub mod error;
 pub mod io;
 mod mesh;
+pub mod primitives;
 pub mod repair;
 pub mod rigid;
 pub mod rng;

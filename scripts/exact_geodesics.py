@@ -1,0 +1,55 @@
+"""Exact polyhedral geodesic distances (the MMP algorithm, PyPI's gdist) from a few seeded
+sources to a seeded set of target vertices: the reference that crates/geodesic/tests compares
+fast marching against.
+
+    pip install --no-binary gdist gdist
+    python3 scripts/exact_geodesics.py ../shared/data/tosca/david0.off 5 2000 > crates/geodesic/tests/fixtures/david0-exact.txt
+
+Output: comment lines, then one `source target distance` line per pair (0-based vertex indices
+of the file, distances in file units).
+"""
+import importlib.metadata
+import sys
+import time
+
+import gdist
+import numpy as np
+
+
+def read_off(path):
+    with open(path) as f:
+        lines = [l.split("#")[0].strip() for l in f]
+    lines = [l for l in lines if l]
+    assert lines[0].startswith("OFF")
+    nv, nf = map(int, lines[1].split()[:2])
+    v = np.array([list(map(float, l.split()[:3])) for l in lines[2 : 2 + nv]])
+    t = np.array([list(map(int, l.split()[1:4])) for l in lines[2 + nv : 2 + nv + nf]])
+    return v, t
+
+
+def main():
+    path, n_sources, n_targets = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+    v, t = read_off(path)
+    rng = np.random.default_rng(20261214)
+    sources = rng.choice(len(v), size=n_sources, replace=False)
+    targets = np.sort(rng.choice(len(v), size=n_targets, replace=False))
+    print(f"# exact (MMP) geodesics by gdist {importlib.metadata.version('gdist')}")
+    print(f"# mesh {path.split('/')[-1]}: {len(v)} vertices, {len(t)} triangles")
+    seconds = []
+    rows = []
+    for s in sources:
+        start = time.time()
+        d = gdist.compute_gdist(
+            v.astype(np.float64),
+            t.astype(np.int32),
+            source_indices=np.array([s], dtype=np.int32),
+        )
+        seconds.append(time.time() - start)
+        rows.extend((int(s), int(x), float(d[x])) for x in targets)
+    print(f"# seconds per source: {' '.join(f'{x:.2f}' for x in seconds)}")
+    for s, x, d in rows:
+        print(f"{s} {x} {d!r}")
+
+
+if __name__ == "__main__":
+    main()
