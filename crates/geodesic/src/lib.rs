@@ -9,14 +9,19 @@
 //!   by a few percent: paths must follow edges).
 //! - [`farthest_point_sampling`]: Hochbaum–Shmoys / Gonzalez sampling, an r-covering.
 
+mod collapse;
 mod dijkstra;
 mod farthest_point;
 mod fast_marching;
 mod graph;
+mod matrix;
+mod sample_mesh;
 mod solver;
 
 pub use dijkstra::{Dijkstra, ShortestPathTree};
 pub use farthest_point::{FarthestPointSamples, FirstSample, NO_SAMPLE, farthest_point_sampling};
 pub use fast_marching::{FastMarching, FastMarchingOptions, StencilCounts, TriangleUpdate};
 pub use graph::EdgeGraph;
+pub use matrix::{SampleDistances, sample_distance_matrix};
+pub use sample_mesh::{Connectivity, SampleMesh, SampleTopology};
 pub use solver::{DistanceSolver, Stop};
