@@ -100,3 +100,76 @@ fn explicit_pairs_are_welded_or_refused() {
         })
     ));
 }
+
+/// Hops between two samples in a sample graph (breadth-first search).
+fn hops(samples: &geodesic::SampleMesh, from: u32, to: u32) -> usize {
+    let n = samples.n_samples();
+    let mut neighbours = vec![Vec::new(); n];
+    for &[a, b] in &samples.edges {
+        neighbours[a as usize].push(b);
+        neighbours[b as usize].push(a);
+    }
+    let mut depth = vec![usize::MAX; n];
+    depth[from as usize] = 0;
+    let mut queue = std::collections::VecDeque::from([from]);
+    while let Some(v) = queue.pop_front() {
+        for &u in &neighbours[v as usize] {
+            if depth[u as usize] == usize::MAX {
+                depth[u as usize] = depth[v as usize] + 1;
+                queue.push_back(u);
+            }
+        }
+    }
+    depth[to as usize]
+}
+
+#[test]
+fn sample_meshes_of_welded_poses_connect_across_the_welds() {
+    for name in ["michael2", "cat2"] {
+        let Some(path) = testdata::tosca("sample_meshes_of_welded_poses", name) else {
+            return;
+        };
+        let (mesh, _) = read_mesh(&path, &RepairOptions::default()).unwrap();
+        let (welded, report) = weld(&mesh, &WeldParams::default()).unwrap();
+        for n in [100, 1000] {
+            let plain = geodesic::SampleMesh::new(
+                &mesh,
+                &geodesic::FastMarching::new(&mesh),
+                n,
+                FirstSample::Vertex(0),
+            );
+            let samples = geodesic::SampleMesh::new(
+                &welded,
+                &geodesic::FastMarching::new(&welded),
+                n,
+                FirstSample::Vertex(0),
+            );
+            assert_eq!(samples.n_samples(), n);
+            // Bridges make non-manifold edges: the triangles are the plain dual, reported so.
+            assert_eq!(
+                samples.topology.connectivity,
+                geodesic::Connectivity::VoronoiDual
+            );
+            assert_eq!(samples.topology.graph_components, 1, "{name} {n}");
+            // The two ends of each weld are many sample hops apart on the unwelded shape and
+            // at most one apart on the welded one.
+            for pair in &report.pairs {
+                let before = hops(
+                    &plain,
+                    plain.nearest_sample[pair.a],
+                    plain.nearest_sample[pair.b],
+                );
+                let after = hops(
+                    &samples,
+                    samples.nearest_sample[pair.a],
+                    samples.nearest_sample[pair.b],
+                );
+                assert!(after <= 1, "{name} {n}: {after} hops across weld {pair:?}");
+                assert!(
+                    before >= 3,
+                    "{name} {n}: {before} hops without weld {pair:?}"
+                );
+            }
+        }
+    }
+}

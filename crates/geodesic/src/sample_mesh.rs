@@ -30,9 +30,9 @@ pub struct SampleMesh {
     pub positions: Vec<[f64; 3]>,
     /// Dual triangles, as indices into `samples`, oriented as the full mesh; no triangle twice.
     pub triangles: Vec<[u32; 3]>,
-    /// Pairs of samples whose Voronoi cells meet (`a < b`, sorted): the sample graph. It holds
-    /// every triangle edge, and it is connected on every component of the full mesh that holds
-    /// a sample, welded bridges included.
+    /// Pairs of samples whose Voronoi cells meet, and the edges of the triangles (`a < b`,
+    /// sorted): the sample graph. It is connected on every component of the full mesh that holds
+    /// a sample, and welded bridges give edges across the weld.
     pub edges: Vec<[u32; 2]>,
     /// Each full-mesh vertex's sample (its Voronoi cell), as an index into `samples`;
     /// [`NO_SAMPLE`] on components that hold none.
@@ -174,6 +174,13 @@ impl SampleMesh {
             }
         }
         let triangles: Vec<[u32; 3]> = triangles.into_iter().collect();
+        // Collapses that had to cross a cell border join samples whose cells do not touch.
+        for t in &triangles {
+            for i in 0..3 {
+                let (a, b) = (t[i], t[(i + 1) % 3]);
+                edges.insert([a.min(b), a.max(b)]);
+            }
+        }
         let edges: Vec<[u32; 2]> = edges.into_iter().collect();
         let mut topology = check_topology(fps.indices.len(), &triangles, &edges);
         topology.connectivity = connectivity;
