@@ -12,11 +12,10 @@
 //! two stencils `(u; a, w)` and `(u; w, b)`. Where unfolding reaches a boundary or non-manifold
 //! edge, or goes on too long, the obtuse corner is kept as it is.
 
-use std::collections::BinaryHeap;
-
 use mesh::{Mesh, vec3};
 
-use crate::solver::{DistanceSolver, Entry, Stop};
+use crate::heap::IndexedHeap;
+use crate::solver::{DistanceSolver, Stop};
 
 /// How a stencil's target gets its arrival time from its two accepted vertices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,19 +62,48 @@ impl FastMarchingOptions {
     }
 }
 
-/// One stencil as seen from one of its two updating vertices (`self`): when `self` is accepted,
-/// `target` is updated along the edge from `self`, and through the triangle if `other` is
-/// accepted too. Lengths are in mesh units; `cos`, `sin` are of the angle at `target`; `sin` is
-/// zero for a degenerate corner, which updates along edges only.
+/// A triangle (real, or virtual from unfolding) as seen from one of its vertices `v`: when `v`
+/// is accepted, `p` and `q` are updated along their edges from `v`, and through the triangle if
+/// the third vertex is accepted too, each only if its corner is a stencil (the top bit of the
+/// index says so: an obtuse corner that was unfolded is not). Lengths are in mesh units, in
+/// single precision to keep the entries small.
+///
+/// `at_p` is `p` in the frame of the edge from `v` to `q` (v at the origin, q at `(vq, 0)`, p
+/// below the axis), and `at_q` is `q` in the frame of the edge from `v` to `p`: with them, an
+/// update needs no trigonometry. A second coordinate of zero marks a degenerate corner, which
+/// updates along its edge only.
 #[derive(Debug, Clone, Copy)]
-struct Link {
-    target: u32,
-    other: u32,
-    l_self: f32,
-    l_other: f32,
-    cos: f32,
-    sin: f32,
+struct Fan {
+    p: u32,
+    q: u32,
+    vp: f32,
+    vq: f32,
+    pq: f32,
+    at_p: [f32; 2],
+    at_q: [f32; 2],
 }
+
+impl Fan {
+    /// `target`'s position in the frame of the edge from `v` (origin) to a vertex at distance
+    /// `base` along the axis, given its distances `to_v` and `to_other` from the two; the second
+    /// coordinate is negative, or zero for a degenerate corner.
+    fn frame(base: f64, to_v: f64, to_other: f64) -> [f32; 2] {
+        if base <= 0.0 {
+            return [0.0, 0.0];
+        }
+        let x = (base * base + to_v * to_v - to_other * to_other) / (2.0 * base);
+        let y2 = to_v * to_v - x * x;
+        let y = if y2 > 1e-18 * to_v * to_v {
+            -y2.sqrt()
+        } else {
+            0.0
+        };
+        [x as f32, y as f32]
+    }
+}
+
+/// The top bit of [`Fan::p`] and [`Fan::q`]: this corner is updated through the triangle.
+const UPDATES: u32 = 1 << 31;
 
 /// Statistics of the stencils, for reports and tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -92,14 +120,18 @@ pub struct StencilCounts {
 #[derive(Debug, Clone)]
 pub struct FastMarching {
     n_vertices: usize,
-    /// Links watched by vertex `v`: `links[offsets[v]..offsets[v + 1]]`.
+    /// The mesh vertex at each internal position, and each mesh vertex's internal position.
+    order: Vec<u32>,
+    rank: Vec<u32>,
+    /// The triangles around vertex `v`: `fans[offsets[v]..offsets[v + 1]]`.
     offsets: Vec<u32>,
-    links: Vec<Link>,
+    fans: Vec<Fan>,
     options: FastMarchingOptions,
     counts: StencilCounts,
 }
 
-/// A stencil before it is split into its two links.
+/// A stencil: `target` updated from `a` and `b`, at distances `la`, `lb`, with the angle at
+/// `target` between them.
 struct Stencil {
     target: u32,
     a: u32,
@@ -117,7 +149,27 @@ impl FastMarching {
     }
 
     /// A solver on `mesh` with `options`.
-    pub fn with_options(mesh: &Mesh, options: FastMarchingOptions) -> Self {
+    pub fn with_options(original: &Mesh, options: FastMarchingOptions) -> Self {
+        // The march runs on the vertices renumbered along a space-filling curve, so that
+        // neighbours in space sit near each other in memory; results come back in the mesh's
+        // own numbering.
+        let order = morton_order(original);
+        let mut rank = vec![0u32; order.len()];
+        for (internal, &v) in order.iter().enumerate() {
+            rank[v as usize] = internal as u32;
+        }
+        let mesh = &Mesh::new(
+            order
+                .iter()
+                .map(|&v| original.position(v as usize))
+                .collect(),
+            original
+                .triangles()
+                .iter()
+                .map(|t| t.map(|x| rank[x as usize]))
+                .collect(),
+        )
+        .expect("a renumbered mesh keeps its invariants");
         let edge_faces = EdgeFaces::new(mesh);
         let mut stencils = Vec::with_capacity(3 * mesh.n_triangles());
         let mut counts = StencilCounts::default();
@@ -184,45 +236,56 @@ impl FastMarching {
             }
         }
         let n = mesh.n_vertices();
-        let mut offsets = vec![0u32; n + 1];
+        assert!(n < UPDATES as usize, "too many vertices for fast marching");
+        // Each stencil seen from each of its two updating vertices, keyed by that vertex and the
+        // triangle's other two; entries of one triangle merge their flags.
+        let mut seen: Vec<(u32, u32, u32, Fan)> = Vec::with_capacity(2 * stencils.len());
         for s in &stencils {
-            offsets[s.a as usize + 1] += 1;
-            offsets[s.b as usize + 1] += 1;
+            let ab = (s.la * s.la + s.lb * s.lb - 2.0 * s.la * s.lb * s.cos)
+                .max(0.0)
+                .sqrt();
+            for (v, other, lv, lo) in [(s.a, s.b, s.la, s.lb), (s.b, s.a, s.lb, s.la)] {
+                // v, the target p = s.target and q = other: vp = lv, vq = ab, pq = lo.
+                let fan = Fan {
+                    p: s.target | UPDATES,
+                    q: other,
+                    vp: lv as f32,
+                    vq: ab as f32,
+                    pq: lo as f32,
+                    at_p: Fan::frame(ab, lv, lo),
+                    at_q: Fan::frame(lv, ab, lo),
+                };
+                seen.push((v, s.target.min(other), s.target.max(other), fan));
+            }
+        }
+        seen.sort_unstable_by_key(|&(v, lo, hi, _)| (v, lo, hi));
+        let mut offsets = vec![0u32; n + 1];
+        let mut fans: Vec<Fan> = Vec::with_capacity(seen.len());
+        let mut last_key = None;
+        for &(v, lo, hi, fan) in &seen {
+            if last_key == Some((v, lo, hi)) {
+                let merged = fans.last_mut().expect("merged into the previous entry");
+                // Same triangle: set the flag of this entry's target on the matching corner.
+                if merged.p & !UPDATES == fan.p & !UPDATES {
+                    merged.p |= UPDATES;
+                } else {
+                    merged.q |= UPDATES;
+                }
+                continue;
+            }
+            last_key = Some((v, lo, hi));
+            offsets[v as usize + 1] += 1;
+            fans.push(fan);
         }
         for v in 0..n {
             offsets[v + 1] += offsets[v];
         }
-        let mut fill = offsets.clone();
-        let empty = Link {
-            target: 0,
-            other: 0,
-            l_self: 0.0,
-            l_other: 0.0,
-            cos: 0.0,
-            sin: 0.0,
-        };
-        let mut links = vec![empty; offsets[n] as usize];
-        for s in &stencils {
-            let sin = (1.0 - s.cos * s.cos).max(0.0).sqrt();
-            // A corner too flat to carry a front updates along its edges only.
-            let sin = if sin > 1e-9 { sin } else { 0.0 };
-            for (me, other, l_self, l_other) in [(s.a, s.b, s.la, s.lb), (s.b, s.a, s.lb, s.la)] {
-                let slot = &mut fill[me as usize];
-                links[*slot as usize] = Link {
-                    target: s.target,
-                    other,
-                    l_self: l_self as f32,
-                    l_other: l_other as f32,
-                    cos: s.cos as f32,
-                    sin: sin as f32,
-                };
-                *slot += 1;
-            }
-        }
         Self {
             n_vertices: n,
+            order,
+            rank,
             offsets,
-            links,
+            fans,
             options,
             counts,
         }
@@ -238,9 +301,11 @@ impl FastMarching {
         self.counts
     }
 
-    /// The marching loop. `values` starts as an upper bound (infinity, or an existing field) and
-    /// is lowered; only vertices whose value drops are accepted, and they are appended to
-    /// `accepted_order` if given. With an early stop, vertices not accepted get infinity.
+    /// The marching loop, on internal vertex numbers (`values` is in internal order; `sources`,
+    /// `stop` and `accepted_order` are in the mesh's). `values` starts as an upper bound
+    /// (infinity, or an existing field) and is lowered; only vertices whose value drops are
+    /// accepted, and they are appended to `accepted_order` if given. With an early stop,
+    /// vertices not accepted get infinity.
     fn march(
         &self,
         sources: &[usize],
@@ -249,33 +314,30 @@ impl FastMarching {
         mut accepted_order: Option<&mut Vec<usize>>,
     ) {
         let n = self.n_vertices;
-        let mut accepted = vec![false; n];
-        let mut heap = BinaryHeap::new();
+        // An accepted vertex holds its value negated (the source -0.0): one array to read per
+        // vertex instead of two, which matters because the march is bound by memory latency.
+        let accepted = |x: f64| x.is_sign_negative();
+        let mut heap = IndexedHeap::new(n);
         for &s in sources {
             assert!(s < n, "source {s} out of range ({n} vertices)");
+            let s = self.rank[s] as usize;
             values[s] = 0.0;
-            heap.push(Entry {
-                distance: 0.0,
-                vertex: s as u32,
-            });
+            heap.push_or_decrease(s as u32, 0.0);
         }
         let mut is_target = vec![false; if stop.targets.is_empty() { 0 } else { n }];
         for &t in stop.targets {
-            is_target[t] = true;
+            is_target[self.rank[t] as usize] = true;
         }
         let mut targets_left = is_target.iter().filter(|&&f| f).count();
         let point_source = self.options.update == TriangleUpdate::PointSource;
-        while let Some(Entry { distance, vertex }) = heap.pop() {
+        while let Some((distance, vertex)) = heap.pop() {
             let v = vertex as usize;
-            if accepted[v] || distance > values[v] {
-                continue; // stale entry
-            }
             if distance > stop.max_distance {
                 break;
             }
-            accepted[v] = true;
+            values[v] = -distance;
             if let Some(order) = accepted_order.as_deref_mut() {
-                order.push(v);
+                order.push(self.order[v] as usize);
             }
             if !is_target.is_empty() && is_target[v] {
                 is_target[v] = false;
@@ -285,58 +347,82 @@ impl FastMarching {
                 }
             }
             let range = self.offsets[v] as usize..self.offsets[v + 1] as usize;
-            for link in &self.links[range] {
-                let u = link.target as usize;
-                if accepted[u] {
-                    continue;
-                }
-                let mut candidate = distance + f64::from(link.l_self);
-                let other = link.other as usize;
-                if accepted[other] && link.sin > 0.0 {
-                    let through = if point_source {
-                        point_source_update(link, distance, values[other])
-                    } else {
-                        planar_update(link, distance, values[other])
-                    };
-                    candidate = candidate.min(through);
-                }
-                if candidate < values[u] {
-                    values[u] = candidate;
-                    heap.push(Entry {
-                        distance: candidate,
-                        vertex: u as u32,
-                    });
+            for fan in &self.fans[range] {
+                let (p, q) = (fan.p & !UPDATES, fan.q & !UPDATES);
+                let (vp, vq, pq) = (f64::from(fan.vp), f64::from(fan.vq), f64::from(fan.pq));
+                for (target, flag, other, to_v, base, at) in [
+                    (p, fan.p, q, vp, vq, fan.at_p),
+                    (q, fan.q, p, vq, vp, fan.at_q),
+                ] {
+                    if flag & UPDATES == 0 {
+                        continue;
+                    }
+                    let u = target as usize;
+                    let current = values[u];
+                    if accepted(current) {
+                        continue;
+                    }
+                    let mut candidate = distance + to_v;
+                    let t_other = values[other as usize];
+                    if accepted(t_other) && at[1] < 0.0 {
+                        let corner = Corner {
+                            base,
+                            to_other: pq,
+                            x: f64::from(at[0]),
+                            y: f64::from(at[1]),
+                        };
+                        let bound = candidate.min(current);
+                        let through = if point_source {
+                            point_source_update(&corner, distance, -t_other, bound)
+                        } else {
+                            planar_update(&corner, to_v, distance, -t_other)
+                        };
+                        candidate = candidate.min(through);
+                    }
+                    if candidate < current {
+                        values[u] = candidate;
+                        heap.push_or_decrease(target, candidate);
+                    }
                 }
             }
         }
-        if stop.max_distance.is_finite() || !stop.targets.is_empty() {
-            for (v, d) in values.iter_mut().enumerate() {
-                if !accepted[v] {
-                    *d = f64::INFINITY;
-                }
+        let stopped_early = stop.max_distance.is_finite() || !stop.targets.is_empty();
+        for d in values.iter_mut() {
+            if accepted(*d) {
+                *d = -*d;
+            } else if stopped_early {
+                *d = f64::INFINITY;
             }
         }
     }
 }
 
+/// A stencil's corner seen from the edge between its two known vertices: `v` (being accepted)
+/// at the origin, the other at `(base, 0)`, and the target at `(x, y)` with `y < 0`;
+/// `to_other` is the target's distance from the other vertex.
+struct Corner {
+    base: f64,
+    to_other: f64,
+    x: f64,
+    y: f64,
+}
+
 /// Kimmel and Sethian's update: the target's value `t` such that the linear interpolant of
-/// `(t_self, t_other, t)` on the corner has a unit gradient, if its characteristic enters through
+/// `(t_v, t_other, t)` on the corner has a unit gradient, if its characteristic enters through
 /// the corner; infinity otherwise (the edge updates then apply).
-fn planar_update(link: &Link, t_self: f64, t_other: f64) -> f64 {
-    // Corner frame: target at the origin, self at A = (l1, 0), other at B = l2 (cos, sin).
-    // With M = [A; B] and Q = (M Mᵀ)⁻¹, the gradient is g = M⁻¹ (d - t 1) for d = (t_self,
-    // t_other); |g| = 1 is a quadratic in t, solved relative to t_self for accuracy.
-    let (l1, l2, c, s) = (
-        f64::from(link.l_self),
-        f64::from(link.l_other),
-        f64::from(link.cos),
-        f64::from(link.sin),
-    );
-    let s2 = s * s;
-    let q11 = 1.0 / (l1 * l1 * s2);
-    let q22 = 1.0 / (l2 * l2 * s2);
-    let q12 = -c / (l1 * l2 * s2);
-    let delta = t_other - t_self;
+fn planar_update(corner: &Corner, to_v: f64, t_v: f64, t_other: f64) -> f64 {
+    // Target frame: target at the origin, v at A, the other at B; with M = [A; B] and
+    // Q = (M Mᵀ)⁻¹, the gradient is g = M⁻¹ (d - t 1) for d = (t_v, t_other); |g| = 1 is a
+    // quadratic in t, solved relative to t_v for accuracy.
+    let (ax, ay) = (-corner.x, -corner.y);
+    let (bx, by) = (corner.base - corner.x, -corner.y);
+    let (aa, ab, bb) = (ax * ax + ay * ay, ax * bx + ay * by, bx * bx + by * by);
+    let det = aa * bb - ab * ab;
+    if det <= 0.0 || to_v <= 0.0 || corner.to_other <= 0.0 {
+        return f64::INFINITY;
+    }
+    let (q11, q12, q22) = (bb / det, -ab / det, aa / det);
+    let delta = t_other - t_v;
     let qa = q11 + 2.0 * q12 + q22;
     let qb = (q12 + q22) * delta;
     let qc = q22 * delta * delta - 1.0;
@@ -349,44 +435,36 @@ fn planar_update(link: &Link, t_self: f64, t_other: f64) -> f64 {
     let alpha = q11 * t + q12 * (t - delta);
     let beta = q12 * t + q22 * (t - delta);
     if t >= delta && t >= 0.0 && alpha >= 0.0 && beta >= 0.0 {
-        t_self + t
+        t_v + t
     } else {
         f64::INFINITY
     }
 }
 
-/// The point-source update: the virtual source S at distance `t_self` from A and `t_other` from
-/// B on the far side of AB; the target's value is |S| if the segment from S to the target
-/// crosses AB, infinity otherwise.
-fn point_source_update(link: &Link, t_self: f64, t_other: f64) -> f64 {
-    let (l1, l2, c, s) = (
-        f64::from(link.l_self),
-        f64::from(link.l_other),
-        f64::from(link.cos),
-        f64::from(link.sin),
-    );
-    let (ax, ay) = (l1, 0.0);
-    let (bx, by) = (l2 * c, l2 * s);
-    let (ex, ey) = (bx - ax, by - ay);
-    let len = (ex * ex + ey * ey).sqrt();
-    let x = ((t_self - t_other) * (t_self + t_other) + len * len) / (2.0 * len);
-    let h2 = (t_self - x) * (t_self + x);
+/// The point-source update: the virtual source S at distance `t_v` from v and `t_other` from
+/// the other vertex, on the far side of their edge from the target; the target's value is
+/// |S - target| if the segment from S to the target crosses the edge, infinity otherwise (and
+/// infinity when it would not beat `bound`, which saves the square root).
+fn point_source_update(corner: &Corner, t_v: f64, t_other: f64, bound: f64) -> f64 {
+    let base = corner.base;
+    let sx = ((t_v - t_other) * (t_v + t_other) + base * base) / (2.0 * base);
+    let h2 = (t_v - sx) * (t_v + sx);
     if h2 < 0.0 {
         return f64::INFINITY;
     }
-    let h = h2.sqrt();
-    let (ux, uy) = (ex / len, ey / len);
-    // The normal of AB pointing away from the target (the origin): (uy, -ux) since B is
-    // counter-clockwise of A.
-    let (sx, sy) = (ax + x * ux + h * uy, ay + x * uy - h * ux);
-    // S must lie in the corner's cone: between the rays to A and to B.
-    let cross_a = ax * sy - ay * sx;
-    let cross_b = sx * by - sy * bx;
-    if cross_a >= 0.0 && cross_b >= 0.0 {
-        (sx * sx + sy * sy).sqrt()
-    } else {
-        f64::INFINITY
+    let sy = h2.sqrt();
+    // The segment from S = (sx, sy) to the target (x, y < 0) meets the axis at
+    // sx + (x - sx) sy / (sy - y), which must lie in [0, base].
+    let (x, y) = (corner.x, corner.y);
+    let crossing = x * sy - sx * y;
+    if crossing < 0.0 || crossing > base * (sy - y) {
+        return f64::INFINITY;
     }
+    let squared = (sx - x) * (sx - x) + (sy - y) * (sy - y);
+    if squared >= bound * bound {
+        return f64::INFINITY;
+    }
+    squared.sqrt()
 }
 
 impl DistanceSolver for FastMarching {
@@ -397,7 +475,7 @@ impl DistanceSolver for FastMarching {
     fn distances(&self, sources: &[usize], stop: &Stop) -> Vec<f64> {
         let mut values = vec![f64::INFINITY; self.n_vertices];
         self.march(sources, stop, &mut values, None);
-        values
+        self.rank.iter().map(|&i| values[i as usize]).collect()
     }
 
     fn lower_field(&self, source: usize, field: &mut [f64], lowered: &mut Vec<usize>) {
@@ -405,8 +483,36 @@ impl DistanceSolver for FastMarching {
         // to `source` than to the field's own sources. On its border a triangle update mixes the
         // new front with the old field only from the new side, so values there may stay a
         // little above a fresh multi-source march.
-        self.march(&[source], &Stop::NEVER, field, Some(lowered));
+        let mut values: Vec<f64> = self.order.iter().map(|&v| field[v as usize]).collect();
+        let first = lowered.len();
+        self.march(&[source], &Stop::NEVER, &mut values, Some(lowered));
+        for &v in &lowered[first..] {
+            field[v] = values[self.rank[v] as usize];
+        }
     }
+}
+
+/// The vertices of `mesh` sorted along a Morton (Z-order) curve through its bounding box.
+fn morton_order(mesh: &Mesh) -> Vec<u32> {
+    let bounds = mesh.bounding_box();
+    let extent = (0..3)
+        .map(|k| bounds.max[k] - bounds.min[k])
+        .fold(0.0, f64::max);
+    let scale = if extent > 0.0 { 1023.0 / extent } else { 0.0 };
+    let key = |v: usize| -> u32 {
+        let p = mesh.position(v);
+        let mut code = 0u32;
+        let cells = [0, 1, 2].map(|k| ((p[k] - bounds.min[k]) * scale) as u32);
+        for bit in (0..10).rev() {
+            for c in cells {
+                code = (code << 1) | ((c >> bit) & 1);
+            }
+        }
+        code
+    };
+    let mut order: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
+    order.sort_by_key(|&v| (key(v as usize), v));
+    order
 }
 
 /// For each undirected edge, the triangles that contain it: sorted `(edge, triangle)` pairs.

@@ -14,6 +14,7 @@ mod dijkstra;
 mod farthest_point;
 mod fast_marching;
 mod graph;
+mod heap;
 mod matrix;
 mod sample_mesh;
 mod solver;
