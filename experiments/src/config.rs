@@ -159,6 +159,34 @@ pub struct WeldingConfig {
     /// Smallest distance between two welds, relative to sqrt(area).
     #[serde(default = "default_min_separation")]
     pub min_separation: f64,
+    /// The geodesic distances of the weld search.
+    #[serde(default)]
+    pub geodesic: GeodesicConfig,
+}
+
+/// A geodesic solver: `"fast-marching"` (point-source updates, the default), `"kimmel-sethian"`
+/// (the paper's plane-front fast marching) or `"dijkstra"` (edge paths).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GeodesicConfig {
+    /// Fast marching with point-source updates.
+    #[default]
+    FastMarching,
+    /// Kimmel and Sethian's plane-front fast marching.
+    KimmelSethian,
+    /// Dijkstra on the edge graph.
+    Dijkstra,
+}
+
+impl GeodesicConfig {
+    /// The library's choice.
+    pub fn method(self) -> geodesic::GeodesicMethod {
+        match self {
+            GeodesicConfig::FastMarching => geodesic::GeodesicMethod::FastMarching,
+            GeodesicConfig::KimmelSethian => geodesic::GeodesicMethod::KimmelSethian,
+            GeodesicConfig::Dijkstra => geodesic::GeodesicMethod::Dijkstra,
+        }
+    }
 }
 
 fn all_shapes() -> Vec<String> {
@@ -186,6 +214,7 @@ impl WeldingConfig {
             min_geodesic: self.min_geodesic,
             min_separation: self.min_separation,
             pairs: Vec::new(),
+            geodesic: self.geodesic.method(),
         }
     }
 }
@@ -290,6 +319,9 @@ pub struct MethodConfig {
     /// ICP: farthest-point samples per shape (the paper: 1000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub n_samples: Option<usize>,
+    /// ICP: the geodesic solver of the farthest point sampling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geodesic: Option<GeodesicConfig>,
     /// ICP: `"point-to-point"` or `"point-to-plane"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<IcpVariantConfig>,
@@ -349,6 +381,7 @@ impl MethodConfig {
             ("n_bins", self.n_bins.is_some()),
             ("range", self.range.is_some()),
             ("n_samples", self.n_samples.is_some()),
+            ("geodesic", self.geodesic.is_some()),
             ("variant", self.variant.is_some()),
             ("max_iterations", self.max_iterations.is_some()),
             ("tolerance", self.tolerance.is_some()),
@@ -375,6 +408,7 @@ impl MethodConfig {
             MethodKind::D2 => &["n_points", "n_pairs", "n_bins", "range"],
             MethodKind::Icp => &[
                 "n_samples",
+                "geodesic",
                 "variant",
                 "max_iterations",
                 "tolerance",
@@ -404,6 +438,7 @@ impl MethodConfig {
             n_bins: None,
             range: None,
             n_samples: None,
+            geodesic: None,
             variant: None,
             max_iterations: None,
             tolerance: None,
@@ -433,6 +468,7 @@ impl MethodConfig {
                 let d = icp::IcpParams::default();
                 MethodConfig {
                     n_samples: Some(self.n_samples.unwrap_or(1000)),
+                    geodesic: Some(self.geodesic.unwrap_or_default()),
                     variant: Some(self.variant.unwrap_or(IcpVariantConfig::PointToPoint)),
                     max_iterations: Some(self.max_iterations.unwrap_or(d.max_iterations)),
                     tolerance: Some(self.tolerance.unwrap_or(d.tolerance)),

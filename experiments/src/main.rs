@@ -77,6 +77,10 @@ enum Command {
         /// Smallest distance between welds, relative to sqrt(area).
         #[arg(long, default_value_t = datasets::WeldParams::default().min_separation)]
         min_separation: f64,
+        /// Geodesic solver of the search and the report: fast-marching, kimmel-sethian or
+        /// dijkstra.
+        #[arg(long, default_value = "fast-marching")]
+        geodesic: String,
         /// Explicit vertex pairs (0-based, as in the file) instead of a search: A:B,C:D.
         #[arg(long, value_delimiter = ',')]
         pairs: Vec<String>,
@@ -136,9 +140,15 @@ fn real_main() -> Result<ExitCode> {
             max_gap,
             min_geodesic,
             min_separation,
+            geodesic,
             pairs,
             report,
         } => {
+            let geodesic = geodesic::GeodesicMethod::from_name(&geodesic).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--geodesic {geodesic}: expected one of fast-marching, kimmel-sethian, dijkstra"
+                )
+            })?;
             let pairs = pairs
                 .iter()
                 .map(|p| parse_pair(p))
@@ -149,6 +159,7 @@ fn real_main() -> Result<ExitCode> {
                 min_geodesic,
                 min_separation,
                 pairs,
+                geodesic,
             };
             weld(&input, &output, &params, report)?;
             Ok(ExitCode::SUCCESS)
@@ -234,6 +245,7 @@ fn weld(
         "requested": report.requested,
         "triangles_added": report.triangles_added,
         "candidates_checked": report.candidates_checked,
+        "geodesic": params.geodesic.name(),
         "input_repairs": repairs.summary(),
         "pairs": report.pairs.iter().map(|p| serde_json::json!({
             "a": p.a, "b": p.b, "gap": p.gap,

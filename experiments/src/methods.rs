@@ -26,6 +26,8 @@ pub enum Method {
         name: String,
         /// Samples per shape.
         n_samples: usize,
+        /// The geodesic solver of the farthest point sampling.
+        geodesic: geodesic::GeodesicMethod,
         /// ICP parameters.
         params: icp::IcpParams,
         /// Which distance to report.
@@ -87,6 +89,7 @@ impl Method {
                 Method::Icp {
                     name: r.name(),
                     n_samples: r.n_samples.unwrap_or(1000),
+                    geodesic: r.geodesic.unwrap_or_default().method(),
                     params: icp::IcpParams {
                         variant: match r.variant {
                             Some(IcpVariantConfig::PointToPlane) => icp::IcpVariant::PointToPlane,
@@ -159,9 +162,14 @@ impl Method {
                 "d2 v1 points={} pairs={} seed={}",
                 params.n_points, params.n_pairs, params.seed
             ),
-            Method::Icp { n_samples, .. } => {
-                format!("icp-samples v1 fps-dijkstra n={n_samples} first=vertex0")
-            }
+            Method::Icp {
+                n_samples,
+                geodesic,
+                ..
+            } => format!(
+                "icp-samples v2 fps-{} n={n_samples} first=vertex0",
+                geodesic.name()
+            ),
             Method::ShapeDna { params, .. } => format!(
                 "shape-dna v1 n={} lumped={} area={} reweight={} eigen={:?}",
                 params.n_eigenvalues,
@@ -208,9 +216,11 @@ impl Method {
                             .map_err(|e| anyhow!("{}: {e}", shape.name))?
                             .distances
                     }
-                    Method::Icp { n_samples, .. } => {
-                        sample_points_and_normals(&shape.mesh, *n_samples)
-                    }
+                    Method::Icp {
+                        n_samples,
+                        geodesic,
+                        ..
+                    } => sample_points_and_normals(&shape.mesh, *n_samples, *geodesic),
                     Method::ShapeDna { params, .. } => {
                         let dna = descriptors::shape_dna(&shape.mesh, params)
                             .map_err(|e| anyhow!("{}: {e}", shape.name))?;
@@ -288,12 +298,16 @@ impl Method {
     }
 }
 
-/// `n_samples` farthest-point samples (Dijkstra distances, first sample vertex 0) with their
-/// vertex normals, flattened as `x y z nx ny nz` per sample.
-fn sample_points_and_normals(mesh: &mesh::Mesh, n_samples: usize) -> Vec<f64> {
-    let solver = geodesic::Dijkstra::new(mesh);
+/// `n_samples` farthest-point samples (distances by `geodesic`, first sample vertex 0) with
+/// their vertex normals, flattened as `x y z nx ny nz` per sample.
+fn sample_points_and_normals(
+    mesh: &mesh::Mesh,
+    n_samples: usize,
+    geodesic: geodesic::GeodesicMethod,
+) -> Vec<f64> {
+    let solver = geodesic.solver(mesh);
     let samples = geodesic::farthest_point_sampling(
-        &solver,
+        solver.as_ref(),
         n_samples.min(mesh.n_vertices()),
         geodesic::FirstSample::Vertex(0),
     );

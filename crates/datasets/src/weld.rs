@@ -15,7 +15,7 @@
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 
-use geodesic::{Dijkstra, DistanceSolver, Stop};
+use geodesic::{DistanceSolver, GeodesicMethod, Stop};
 use mesh::{Mesh, vec3};
 
 /// How to weld. Lengths are relative to the shape's size, the square root of its surface area.
@@ -31,6 +31,8 @@ pub struct WeldParams {
     pub min_separation: f64,
     /// Explicit vertex pairs to weld; when non-empty, no pairs are searched for.
     pub pairs: Vec<(usize, usize)>,
+    /// The geodesic distances of the search and of the report.
+    pub geodesic: GeodesicMethod,
 }
 
 impl Default for WeldParams {
@@ -41,6 +43,7 @@ impl Default for WeldParams {
             min_geodesic: 0.3,
             min_separation: 0.15,
             pairs: Vec::new(),
+            geodesic: GeodesicMethod::default(),
         }
     }
 }
@@ -54,7 +57,7 @@ pub struct WeldPair {
     pub b: usize,
     /// Their Euclidean distance (mesh units).
     pub gap: f64,
-    /// Their geodesic distance before welding (Dijkstra on the edge graph; mesh units).
+    /// Their geodesic distance before welding (by `WeldParams::geodesic`; mesh units).
     pub geodesic_before: f64,
     /// Their geodesic distance after welding (same solver).
     pub geodesic_after: f64,
@@ -126,10 +129,10 @@ const MAX_CANDIDATE_CHECKS: usize = 400;
 pub fn weld(mesh: &Mesh, params: &WeldParams) -> Result<(Mesh, WeldReport), WeldError> {
     check_params(params)?;
     let size = mesh.total_area().sqrt();
-    let solver = Dijkstra::new(mesh);
+    let solver = params.geodesic.solver(mesh);
     let adjacency = mesh.vertex_adjacency();
     let (chosen, candidates_checked) = if params.pairs.is_empty() {
-        find_pairs(mesh, &solver, params, size)
+        find_pairs(mesh, solver.as_ref(), params, size)
     } else {
         for &(a, b) in &params.pairs {
             if a >= mesh.n_vertices() || b >= mesh.n_vertices() {
@@ -169,7 +172,7 @@ pub fn weld(mesh: &Mesh, params: &WeldParams) -> Result<(Mesh, WeldReport), Weld
     let welded = mesh
         .with_extra_triangles(&bridges)
         .expect("bridges use existing, distinct vertices");
-    let welded_solver = Dijkstra::new(&welded);
+    let welded_solver = params.geodesic.solver(&welded);
     let pairs = chosen
         .iter()
         .map(|&(a, b)| WeldPair {
@@ -224,7 +227,7 @@ fn check_params(params: &WeldParams) -> Result<(), WeldError> {
 /// minimum.
 fn find_pairs(
     mesh: &Mesh,
-    solver: &Dijkstra,
+    solver: &dyn DistanceSolver,
     params: &WeldParams,
     size: f64,
 ) -> (Vec<(usize, usize)>, usize) {

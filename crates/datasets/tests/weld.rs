@@ -39,8 +39,8 @@ fn welding_real_poses_shortcuts_geodesics_and_keeps_positions() {
             "{name}: bridges add {added_area}"
         );
 
-        let before = Dijkstra::new(&mesh);
-        let after = Dijkstra::new(&welded);
+        let before = params.geodesic.solver(&mesh);
+        let after = params.geodesic.solver(&welded);
         for pair in &report.pairs {
             let (d_before, d_after) = (
                 before.distance(pair.a, pair.b),
@@ -53,7 +53,15 @@ fn welding_real_poses_shortcuts_geodesics_and_keeps_positions() {
             assert!(d_before >= params.min_geodesic * report.size);
         }
         // Later algorithms run on the welded mesh: sampling crosses the welds.
-        let samples = farthest_point_sampling(&after, 50, FirstSample::Vertex(0));
+        let samples = farthest_point_sampling(after.as_ref(), 50, FirstSample::Vertex(0));
+        // Dijkstra sees the same shortcut.
+        let graph = Dijkstra::new(&welded);
+        for pair in &report.pairs {
+            assert!(
+                graph.distance(pair.a, pair.b) * 5.0
+                    <= Dijkstra::new(&mesh).distance(pair.a, pair.b)
+            );
+        }
         assert!(samples.covering_radius().is_finite());
     }
 }
@@ -71,7 +79,12 @@ fn explicit_pairs_are_welded_or_refused() {
     };
     let (welded, report) = weld(&mesh, &params).unwrap();
     assert_eq!(report.pairs.len(), 1);
-    assert_eq!(report.pairs[0].geodesic_after, report.pairs[0].gap);
+    // Across the bridge edge itself (fast marching keeps edge lengths in single precision).
+    let pair = report.pairs[0];
+    assert!(
+        (pair.geodesic_after - pair.gap).abs() <= 1e-6 * pair.gap,
+        "{pair:?}"
+    );
     assert_eq!(welded.n_triangles(), mesh.n_triangles() + 2);
 
     let out_of_range = WeldParams {

@@ -16,6 +16,7 @@ mod fast_marching;
 mod graph;
 mod heap;
 mod matrix;
+mod method;
 mod sample_mesh;
 mod solver;
 
@@ -24,5 +25,6 @@ pub use farthest_point::{FarthestPointSamples, FirstSample, NO_SAMPLE, farthest_
 pub use fast_marching::{FastMarching, FastMarchingOptions, StencilCounts, TriangleUpdate};
 pub use graph::EdgeGraph;
 pub use matrix::{SampleDistances, sample_distance_matrix};
+pub use method::GeodesicMethod;
 pub use sample_mesh::{Connectivity, SampleMesh, SampleTopology};
 pub use solver::{DistanceSolver, Stop};
