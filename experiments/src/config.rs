@@ -319,7 +319,7 @@ pub struct MethodConfig {
     /// ICP: farthest-point samples per shape (the paper: 1000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub n_samples: Option<usize>,
-    /// ICP: the geodesic solver of the farthest point sampling.
+    /// ICP and Shape-DNA (with `subsample`): the geodesic solver of the farthest point sampling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geodesic: Option<GeodesicConfig>,
     /// ICP: `"point-to-point"` or `"point-to-plane"`.
@@ -349,6 +349,10 @@ pub struct MethodConfig {
     /// Shape-DNA: nonzero eigenvalues kept (the paper: 20).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub n_eigenvalues: Option<usize>,
+    /// Shape-DNA: compute on a sample mesh of this many farthest-point samples (the paper: 500);
+    /// 0 for the full-resolution mesh.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subsample: Option<usize>,
     /// Shape-DNA: lumped instead of consistent mass matrix.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lumped_mass: Option<bool>,
@@ -391,6 +395,7 @@ impl MethodConfig {
             ("distance", self.distance.is_some()),
             ("symmetrize", self.symmetrize.is_some()),
             ("n_eigenvalues", self.n_eigenvalues.is_some()),
+            ("subsample", self.subsample.is_some()),
             ("lumped_mass", self.lumped_mass.is_some()),
             ("normalize_area", self.normalize_area.is_some()),
             ("reweight", self.reweight.is_some()),
@@ -420,6 +425,8 @@ impl MethodConfig {
             ],
             MethodKind::ShapeDna => &[
                 "n_eigenvalues",
+                "subsample",
+                "geodesic",
                 "lumped_mass",
                 "normalize_area",
                 "reweight",
@@ -448,6 +455,7 @@ impl MethodConfig {
             distance: None,
             symmetrize: None,
             n_eigenvalues: None,
+            subsample: None,
             lumped_mass: None,
             normalize_area: None,
             reweight: None,
@@ -484,6 +492,8 @@ impl MethodConfig {
                 let d = descriptors::ShapeDnaParams::default();
                 MethodConfig {
                     n_eigenvalues: Some(self.n_eigenvalues.unwrap_or(d.n_eigenvalues)),
+                    subsample: Some(self.subsample.unwrap_or(0)),
+                    geodesic: Some(self.geodesic.unwrap_or_default()),
                     lumped_mass: Some(self.lumped_mass.unwrap_or(d.lumped_mass)),
                     normalize_area: Some(self.normalize_area.unwrap_or(d.normalize_area)),
                     reweight: Some(self.reweight.unwrap_or(d.reweight)),
@@ -678,8 +688,18 @@ impl Config {
                     }
                 }
                 MethodKind::ShapeDna => {
-                    if r.n_eigenvalues.unwrap_or(0) == 0 {
+                    let n = r.n_eigenvalues.unwrap_or(0);
+                    if n == 0 {
                         bail!("methods[{k}] ('{}'): n_eigenvalues must be >= 1", m.name());
+                    }
+                    let subsample = r.subsample.unwrap_or(0);
+                    if subsample != 0 && subsample <= n + 1 {
+                        bail!(
+                            "methods[{k}] ('{}'): subsample must be 0 (full resolution) or more \
+                             than n_eigenvalues + 1 = {}, not {subsample}",
+                            m.name(),
+                            n + 1
+                        );
                     }
                 }
             }

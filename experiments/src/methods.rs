@@ -39,6 +39,10 @@ pub enum Method {
     ShapeDna {
         /// Label.
         name: String,
+        /// Farthest-point samples of the sample mesh it runs on; 0: the full mesh.
+        subsample: usize,
+        /// The geodesic solver of the sampling.
+        geodesic: geodesic::GeodesicMethod,
         /// Parameters.
         params: descriptors::ShapeDnaParams,
     },
@@ -115,6 +119,8 @@ impl Method {
                 let d = descriptors::ShapeDnaParams::default();
                 Method::ShapeDna {
                     name: r.name(),
+                    subsample: r.subsample.unwrap_or(0),
+                    geodesic: r.geodesic.unwrap_or_default().method(),
                     params: descriptors::ShapeDnaParams {
                         n_eigenvalues: r.n_eigenvalues.unwrap_or(d.n_eigenvalues),
                         lumped_mass: r.lumped_mass.unwrap_or(d.lumped_mass),
@@ -170,9 +176,22 @@ impl Method {
                 "icp-samples v2 fps-{} n={n_samples} first=vertex0",
                 geodesic.name()
             ),
-            Method::ShapeDna { params, .. } => format!(
-                "shape-dna v1 n={} lumped={} area={} reweight={} eigen={:?}",
+            Method::ShapeDna {
+                params,
+                subsample,
+                geodesic,
+                ..
+            } => format!(
+                "shape-dna v1 n={}{} lumped={} area={} reweight={} eigen={:?}",
                 params.n_eigenvalues,
+                if *subsample == 0 {
+                    String::new()
+                } else {
+                    format!(
+                        " sample-mesh v1 n={subsample} fps-{} first=vertex0",
+                        geodesic.name()
+                    )
+                },
                 params.lumped_mass,
                 params.normalize_area,
                 params.reweight,
@@ -221,8 +240,21 @@ impl Method {
                         geodesic,
                         ..
                     } => sample_points_and_normals(&shape.mesh, *n_samples, *geodesic),
-                    Method::ShapeDna { params, .. } => {
-                        let dna = descriptors::shape_dna(&shape.mesh, params)
+                    Method::ShapeDna {
+                        params,
+                        subsample,
+                        geodesic,
+                        ..
+                    } => {
+                        let coarse;
+                        let mesh = if *subsample == 0 {
+                            &shape.mesh
+                        } else {
+                            coarse = sample_mesh(&shape.mesh, *subsample, *geodesic)
+                                .map_err(|e| anyhow!("{}: {e}", shape.name))?;
+                            &coarse
+                        };
+                        let dna = descriptors::shape_dna(mesh, params)
                             .map_err(|e| anyhow!("{}: {e}", shape.name))?;
                         // The convergence flag travels as a last value.
                         let flag = if dna.converged { 1.0 } else { 0.0 };
@@ -296,6 +328,28 @@ impl Method {
             _ => unreachable!("descriptions come from the same method"),
         }
     }
+}
+
+/// The paper's subsampled mesh: `n_samples` farthest-point samples (first sample vertex 0) and
+/// the triangles of their Voronoi dual (`geodesic::SampleMesh`).
+fn sample_mesh(
+    mesh: &mesh::Mesh,
+    n_samples: usize,
+    geodesic: geodesic::GeodesicMethod,
+) -> Result<mesh::Mesh> {
+    let solver = geodesic.solver(mesh);
+    let samples = geodesic::SampleMesh::new(
+        mesh,
+        solver.as_ref(),
+        n_samples.min(mesh.n_vertices()),
+        geodesic::FirstSample::Vertex(0),
+    );
+    samples.to_mesh().map_err(|e| {
+        anyhow!(
+            "its {n_samples}-sample mesh is not a valid mesh ({e}); topology: {:?}",
+            samples.topology
+        )
+    })
 }
 
 /// `n_samples` farthest-point samples (distances by `geodesic`, first sample vertex 0) with

@@ -35,6 +35,11 @@ n_samples = 150
 [[methods]]
 kind = "shape-dna"
 n_eigenvalues = 10
+[[methods]]
+kind = "shape-dna"
+name = "shape-dna-120"
+subsample = 120
+n_eigenvalues = 10
 [output]
 formats = ["png"]
 "#;
@@ -88,6 +93,14 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         (0.0..=100.0).contains(&eer) && (0.5..=1.0).contains(&auc),
         "EER {eer}, AUC {auc}"
     );
+
+    // The paper's subsampled Shape-DNA runs beside the full-resolution one.
+    let subsampled = summary
+        .lines()
+        .find(|l| l.starts_with("shape-dna-120,"))
+        .expect("a summary row for the subsampled Shape-DNA");
+    let eer: f64 = subsampled.split(',').nth(1).unwrap().parse().unwrap();
+    assert!((0.0..=100.0).contains(&eer), "{subsampled}");
 
     let shapes = std::fs::read_to_string(folder.join("shapes.csv")).unwrap();
     assert_eq!(
@@ -170,6 +183,14 @@ fn config_errors_name_the_key() {
     let missing =
         run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"gmds\"\n");
     assert!(missing.contains("gmds"), "{missing}");
+    let too_coarse = run_err(&TINY.replace("subsample = 120", "subsample = 8"));
+    assert!(
+        too_coarse.contains("shape-dna-120") && too_coarse.contains("subsample"),
+        "{too_coarse}"
+    );
+    let bad_solver =
+        run_err(&TINY.replace("n_samples = 150", "n_samples = 150\ngeodesic = \"heat\""));
+    assert!(bad_solver.contains("heat"), "{bad_solver}");
 }
 
 #[test]
