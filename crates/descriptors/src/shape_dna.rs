@@ -59,12 +59,22 @@ pub struct ShapeDna {
 }
 
 /// The `n` smallest Laplace–Beltrami eigenvalues of a mesh (zero included), unnormalised.
+/// Vertices in no triangle of positive area (such as the isolated samples a coarse sample mesh
+/// may have) are left out: they carry no surface.
 pub fn laplace_beltrami_spectrum(
     mesh: &Mesh,
     n: usize,
     lumped_mass: bool,
     eigen: &EigenParams,
 ) -> Result<crate::eigen::Spectrum, EigenError> {
+    let surface;
+    let mesh = match without_bare_vertices(mesh) {
+        Some(m) => {
+            surface = m;
+            &surface
+        }
+        None => mesh,
+    };
     let l = stiffness_matrix(mesh);
     let m = mass_matrix(mesh, lumped_mass);
     smallest_eigenvalues(
@@ -76,6 +86,35 @@ pub fn laplace_beltrami_spectrum(
             ..eigen.clone()
         },
     )
+}
+
+/// `mesh` without the vertices that lie in no triangle of positive area (they carry no surface,
+/// and would make the mass matrix singular), or `None` if there are none such.
+fn without_bare_vertices(mesh: &Mesh) -> Option<Mesh> {
+    let areas = mesh.face_areas();
+    let mut used = vec![false; mesh.n_vertices()];
+    for (t, &a) in mesh.triangles().iter().zip(&areas) {
+        if a > 0.0 {
+            t.iter().for_each(|&v| used[v as usize] = true);
+        }
+    }
+    if used.iter().all(|&u| u) {
+        return None;
+    }
+    let mut index = vec![u32::MAX; mesh.n_vertices()];
+    let mut positions = Vec::new();
+    for (v, _) in used.iter().enumerate().filter(|(_, u)| **u) {
+        index[v] = positions.len() as u32;
+        positions.push(mesh.position(v));
+    }
+    let triangles = mesh
+        .triangles()
+        .iter()
+        .zip(&areas)
+        .filter(|(_, a)| **a > 0.0)
+        .map(|(t, _)| t.map(|v| index[v as usize]))
+        .collect();
+    Mesh::new(positions, triangles).ok()
 }
 
 /// Describes a shape.

@@ -104,3 +104,27 @@ fn shape_dna_is_invariant_under_rigid_motions_and_scale() {
         "eigenvalues scale as 1/length²"
     );
 }
+
+#[test]
+fn vertices_without_surface_are_left_out() {
+    // An isolated vertex and a collapsed triangle add nothing to the surface, and must not make
+    // the mass matrix singular.
+    let sphere = icosphere(2, 1.0);
+    let mut positions = sphere.positions().to_vec();
+    let n = positions.len() as u32;
+    positions.extend([
+        [3.0, 0.0, 0.0],
+        [4.0, 0.0, 0.0],
+        [4.0, 0.0, 0.0],
+        [5.0, 1.0, 0.0],
+    ]);
+    let mut triangles = sphere.triangles().to_vec();
+    triangles.push([n + 1, n + 2, n + 3]); // zero area: two corners coincide
+    let padded = mesh::Mesh::new(positions, triangles).unwrap();
+    let params = EigenParams::default();
+    let plain = laplace_beltrami_spectrum(&sphere, 8, false, &params).unwrap();
+    let padded = laplace_beltrami_spectrum(&padded, 8, false, &params).unwrap();
+    for (a, b) in plain.eigenvalues.iter().zip(&padded.eigenvalues) {
+        assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "{a} vs {b}");
+    }
+}
