@@ -67,17 +67,28 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     }
     write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
 
+    // A method that fails (a shape it cannot describe, say) is reported and skipped: the other
+    // methods' results are still written, and finished work stays in the cache.
     let mut results = Vec::new();
+    let mut failures: Vec<(String, String)> = Vec::new();
     for method_config in &config.methods {
         let method = Method::from_config(method_config, config.seed);
-        let result = run_method(&method, &shapes, &cache, &out, &progress)?;
-        stages.push((format!("{} describe", result.name), result.describe_seconds));
-        stages.push((format!("{} compare", result.name), result.compare_seconds));
-        results.push(result);
+        match run_method(&method, &shapes, &cache, &out, &progress) {
+            Ok(result) => {
+                stages.push((format!("{} describe", result.name), result.describe_seconds));
+                stages.push((format!("{} compare", result.name), result.compare_seconds));
+                results.push(result);
+            }
+            Err(e) => {
+                let reason = format!("{e:#}");
+                eprintln!("method {} failed: {reason}", method.name());
+                failures.push((method.name().to_string(), reason));
+            }
+        }
     }
 
     let started = Instant::now();
-    if config.output.plots {
+    if config.output.plots && !results.is_empty() {
         let bar = progress.stage("plots", results.len() + 1);
         let curves: Vec<(String, eval::RocCurve)> = results
             .iter()
@@ -107,16 +118,36 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     stages.push(("plots".into(), started.elapsed().as_secs_f64()));
 
     write_text(&out.join("summary.csv"), &summary_csv(&results))?;
-    write_text(&out.join("summary.md"), &summary_md(&results, true))?;
+    let mut summary = summary_md(&results, true);
+    for (name, reason) in &failures {
+        summary.push_str(&format!("\n**{name} failed:** {reason}\n"));
+    }
+    write_text(&out.join("summary.md"), &summary)?;
     write_text(
         &out.join("report.md"),
         &report_md(&config, &shapes, &results),
     )?;
-    let manifest = manifest(&config, config_path, &shapes, &results, &stages);
+    let mut manifest = manifest(&config, config_path, &shapes, &results, &stages);
+    manifest["failed_methods"] = json!(
+        failures
+            .iter()
+            .map(|(name, reason)| json!({ "name": name, "error": reason }))
+            .collect::<Vec<_>>()
+    );
     write_atomic(
         &out.join("manifest.json"),
         serde_json::to_string_pretty(&manifest)?.as_bytes(),
     )?;
+    if !failures.is_empty() {
+        let names: Vec<&str> = failures.iter().map(|(n, _)| n.as_str()).collect();
+        bail!(
+            "{} of {} methods failed ({}); the others' results are in {}",
+            failures.len(),
+            config.methods.len(),
+            names.join(", "),
+            out.display()
+        );
+    }
     Ok(out)
 }
 

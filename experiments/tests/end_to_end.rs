@@ -243,3 +243,43 @@ fn weld_writes_a_mesh_and_its_report() {
     assert_eq!(welded.positions(), original.positions());
     assert_eq!(welded.n_triangles(), original.n_triangles() + 4);
 }
+
+#[test]
+fn a_failing_method_is_reported_and_the_others_are_written() {
+    let dir = temp_dir("failing");
+    let config = r#"
+name = "failing"
+[dataset]
+kind = "generated"
+n_poses = 2
+grid_step = 0.08
+[[methods]]
+kind = "d2"
+n_points = 256
+n_pairs = 5000
+[[methods]]
+kind = "shape-dna"
+name = "too-many"
+n_eigenvalues = 1000000
+[output]
+plots = false
+"#;
+    std::fs::write(dir.join("failing.toml"), config).unwrap();
+    let output = tisim(&["run", "failing.toml", "--results", "out", "-q"], &dir);
+    assert!(!output.status.success(), "a failed method fails the run");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("too-many") && stderr.contains("eigenvalues asked for a mesh"),
+        "{stderr}"
+    );
+    let folder = dir.join("out/failing");
+    let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
+    assert!(summary.lines().any(|l| l.starts_with("d2,")), "{summary}");
+    assert!(!summary.contains("too-many"), "{summary}");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(manifest["failed_methods"][0]["name"], "too-many");
+    let md = std::fs::read_to_string(folder.join("summary.md")).unwrap();
+    assert!(md.contains("too-many failed"), "{md}");
+}
