@@ -8,18 +8,8 @@ import sys
 import time
 
 import numpy as np
+from off_mesh import read_off
 from lapy import Solver, TriaMesh
-
-
-def read_off(path):
-    with open(path) as f:
-        lines = [l.split("#")[0].strip() for l in f]
-    lines = [l for l in lines if l]
-    assert lines[0].startswith("OFF")
-    nv, nf = map(int, lines[1].split()[:2])
-    v = np.array([list(map(float, l.split()[:3])) for l in lines[2 : 2 + nv]])
-    t = np.array([list(map(int, l.split()[1:4])) for l in lines[2 + nv : 2 + nv + nf]])
-    return v, t
 
 
 def main():

@@ -7,6 +7,9 @@
 //! `scripts/exact_geodesics.py` with gdist (MMP).
 #![allow(clippy::print_stdout, clippy::needless_range_loop, missing_docs)]
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -92,35 +95,15 @@ fn main() {
         );
         return;
     };
-    let rows: Vec<(usize, usize, f64)> = include_str!("../tests/fixtures/david0-exact.txt")
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .map(|l| {
-            let f: Vec<&str> = l.split_whitespace().collect();
-            (
-                f[0].parse().unwrap(),
-                f[1].parse().unwrap(),
-                f[2].parse().unwrap(),
-            )
-        })
-        .collect();
-    let mut exact_sources: Vec<usize> = rows.iter().map(|r| r.0).collect();
-    exact_sources.dedup();
+    let rows = common::exact_reference();
     let timing_sources: Vec<usize> = (0..21).map(|k| k * (david.n_vertices() / 21)).collect();
     for (name, solver) in solvers(&david) {
-        let (mut sum, mut count) = (0.0, 0usize);
-        for &s in &exact_sources {
-            let d = solver.distances(&[s], &Stop::NEVER);
-            for &(_, t, exact) in rows.iter().filter(|r| r.0 == s && r.2 > 0.0) {
-                sum += (d[t] - exact).abs() / exact;
-                count += 1;
-            }
-        }
+        let error = common::mean_error_against(solver.as_ref(), &rows);
         let ms = ms_per_source(solver.as_ref(), &timing_sources);
         println!(
             "| david0 {} | {name} | {ms:.1} | {:.3}% |",
             david.n_vertices(),
-            100.0 * sum / count as f64
+            100.0 * error
         );
     }
 

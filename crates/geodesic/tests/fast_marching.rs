@@ -2,6 +2,8 @@
 //! meshes), against Dijkstra on the same meshes, and against exact (MMP) geodesics on TOSCA david0.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use geodesic::{
     Dijkstra, DistanceSolver, FastMarching, FastMarchingOptions, FirstSample, NO_SAMPLE, Stop,
     TriangleUpdate, farthest_point_sampling,
@@ -240,36 +242,6 @@ fn farthest_point_sampling_with_fast_marching() {
     assert!(r > 0.8 * ideal && r < 2.0 * ideal, "{r} vs {ideal}");
 }
 
-/// `source target distance` rows of `scripts/exact_geodesics.py`.
-fn exact_reference() -> Vec<(usize, usize, f64)> {
-    include_str!("fixtures/david0-exact.txt")
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .map(|l| {
-            let f: Vec<&str> = l.split_whitespace().collect();
-            (
-                f[0].parse().unwrap(),
-                f[1].parse().unwrap(),
-                f[2].parse().unwrap(),
-            )
-        })
-        .collect()
-}
-
-fn mean_error_against(solver: &dyn DistanceSolver, rows: &[(usize, usize, f64)]) -> f64 {
-    let mut sources: Vec<usize> = rows.iter().map(|r| r.0).collect();
-    sources.dedup();
-    let (mut sum, mut count) = (0.0, 0usize);
-    for s in sources {
-        let d = solver.distances(&[s], &Stop::NEVER);
-        for &(_, t, exact) in rows.iter().filter(|r| r.0 == s && r.2 > 0.0) {
-            sum += (d[t] - exact).abs() / exact;
-            count += 1;
-        }
-    }
-    sum / count as f64
-}
-
 #[test]
 fn tosca_david0_against_exact_geodesics() {
     let Some(path) = testdata::tosca("tosca_david0_against_exact_geodesics", "david0") else {
@@ -281,10 +253,10 @@ fn tosca_david0_against_exact_geodesics() {
         52_565,
         "the fixture numbers the file's vertices"
     );
-    let rows = exact_reference();
-    let point_source = mean_error_against(&FastMarching::new(&mesh), &rows);
-    let planar = mean_error_against(&kimmel_sethian(&mesh), &rows);
-    let dijkstra = mean_error_against(&Dijkstra::new(&mesh), &rows);
+    let rows = common::exact_reference();
+    let point_source = common::mean_error_against(&FastMarching::new(&mesh), &rows);
+    let planar = common::mean_error_against(&kimmel_sethian(&mesh), &rows);
+    let dijkstra = common::mean_error_against(&Dijkstra::new(&mesh), &rows);
     // Issue 4 asks for at most 2%; measured 0.25% and 0.61% (Dijkstra: 4.1%).
     assert!(point_source < 0.005, "point source {point_source}");
     assert!(planar < 0.01, "planar {planar}");
