@@ -173,7 +173,7 @@ impl Method {
                 geodesic,
                 ..
             } => format!(
-                "icp-samples v2 fps-{} n={n_samples} first=vertex0",
+                "icp-samples v3 fps-{} n={n_samples} first=vertex0",
                 geodesic.name()
             ),
             Method::ShapeDna {
@@ -188,7 +188,7 @@ impl Method {
                     String::new()
                 } else {
                     format!(
-                        " sample-mesh v1 n={subsample} fps-{} first=vertex0",
+                        " sample-mesh v2 n={subsample} fps-{} first=vertex0",
                         geodesic.name()
                     )
                 },

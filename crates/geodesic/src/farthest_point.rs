@@ -26,8 +26,10 @@ pub struct FarthestPointSamples {
     /// Each vertex's distance to its nearest sample (mesh units); infinite on components that
     /// hold no sample.
     pub distance_to_samples: Vec<f64>,
-    /// Each vertex's nearest sample, as a position in `indices` (its Voronoi cell);
-    /// [`NO_SAMPLE`] on components that hold no sample.
+    /// Each vertex's nearest sample, as a position in `indices` (its Voronoi cell): the sample
+    /// whose front last lowered the vertex's distance. Where fast-marching fronts combine on a
+    /// cell border this is one of the samples whose fronts met there. [`NO_SAMPLE`] on
+    /// components that hold no sample.
     pub nearest_sample: Vec<u32>,
 }
 

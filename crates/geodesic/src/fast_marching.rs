@@ -363,8 +363,19 @@ impl FastMarching {
                         continue;
                     }
                     let mut candidate = distance + to_v;
+                    // The other vertex is known if accepted in this march, or (lowering a
+                    // field) if it holds a value of the field that this march has not
+                    // touched: then the update mixes the two fronts as a multi-source march
+                    // would.
                     let t_other = values[other as usize];
-                    if accepted(t_other) && at[1] < 0.0 {
+                    let known = if accepted(t_other) {
+                        Some(-t_other)
+                    } else if t_other.is_finite() && !heap.contains(other) {
+                        Some(t_other)
+                    } else {
+                        None
+                    };
+                    if let (Some(t_other), true) = (known, at[1] < 0.0) {
                         let corner = Corner {
                             base,
                             to_other: pq,
@@ -373,9 +384,9 @@ impl FastMarching {
                         };
                         let bound = candidate.min(current);
                         let through = if point_source {
-                            point_source_update(&corner, distance, -t_other, bound)
+                            point_source_update(&corner, distance, t_other, bound)
                         } else {
-                            planar_update(&corner, to_v, distance, -t_other)
+                            planar_update(&corner, to_v, distance, t_other)
                         };
                         candidate = candidate.min(through);
                     }
@@ -480,9 +491,8 @@ impl DistanceSolver for FastMarching {
 
     fn lower_field(&self, source: usize, field: &mut [f64], lowered: &mut Vec<usize>) {
         // Only vertices whose value drops are accepted and spread the front: the region nearer
-        // to `source` than to the field's own sources. On its border a triangle update mixes the
-        // new front with the old field only from the new side, so values there may stay a
-        // little above a fresh multi-source march.
+        // to `source` than to the field's own sources. On its border, triangle updates combine
+        // the new front with the field's untouched values, as a multi-source march would.
         let mut values: Vec<f64> = self.order.iter().map(|&v| field[v as usize]).collect();
         let first = lowered.len();
         self.march(&[source], &Stop::NEVER, &mut values, Some(lowered));

@@ -20,6 +20,11 @@ impl IndexedHeap {
         }
     }
 
+    /// Whether `vertex` is in the heap.
+    pub(crate) fn contains(&self, vertex: u32) -> bool {
+        self.slot[vertex as usize] != ABSENT
+    }
+
     /// Inserts `vertex` with `key`, or lowers its key if it is in the heap with a larger one.
     pub(crate) fn push_or_decrease(&mut self, vertex: u32, key: f64) {
         let at = self.slot[vertex as usize];

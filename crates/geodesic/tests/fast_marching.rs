@@ -223,19 +223,37 @@ fn farthest_point_sampling_with_fast_marching() {
     let samples = farthest_point_sampling(&solver, 60, FirstSample::Seed(1));
     assert_eq!(samples.indices.len(), 60);
     assert!(samples.covering_radii.windows(2).all(|w| w[1] <= w[0]));
-    // Each vertex's nearest sample is a sample at the recorded distance from it.
+    // The incremental field is the multi-source march from all samples, up to the order in
+    // which fronts met.
+    let multi = solver.distances(&samples.indices, &Stop::NEVER);
+    let mut mean = 0.0;
+    for v in 0..sphere.n_vertices() {
+        let (a, b) = (multi[v], samples.distance_to_samples[v]);
+        assert!((a - b).abs() <= 1e-9 + 0.05 * a, "vertex {v}: {a} vs {b}");
+        mean += (a - b).abs() / a.max(1e-12) / sphere.n_vertices() as f64;
+    }
+    assert!(mean < 1e-3, "mean relative difference {mean}");
+    // Each vertex's nearest sample is a sample at about the recorded distance from it: fronts
+    // that meet on a cell border combine, so there the single field is longer (measured: up
+    // to 33%, 0.15% on average).
+    let mut fields = std::collections::HashMap::new();
+    let mut excess = 0.0;
     for v in 0..sphere.n_vertices() {
         let k = samples.nearest_sample[v];
         assert_ne!(k, NO_SAMPLE);
         let s = samples.indices[k as usize];
-        let field = solver.distances(&[s], &Stop::NEVER);
+        let field = fields
+            .entry(s)
+            .or_insert_with(|| solver.distances(&[s], &Stop::NEVER));
+        let recorded = samples.distance_to_samples[v];
         assert!(
-            (field[v] - samples.distance_to_samples[v]).abs() < 1e-9 + 0.05 * field[v],
-            "vertex {v}: {} vs {}",
-            field[v],
-            samples.distance_to_samples[v]
+            field[v] >= recorded - 1e-9 && field[v] <= 1e-9 + 1.5 * recorded,
+            "vertex {v}: {} vs {recorded}",
+            field[v]
         );
+        excess += (field[v] - recorded) / recorded.max(1e-12) / sphere.n_vertices() as f64;
     }
+    assert!(excess < 0.01, "mean excess {excess}");
     // Sixty points spread over the unit sphere cover it with a radius near the ideal.
     let ideal = (4.0 * std::f64::consts::PI / (60.0 * std::f64::consts::PI)).sqrt();
     let r = samples.covering_radius();
