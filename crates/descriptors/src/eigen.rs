@@ -121,18 +121,20 @@ pub fn smallest_eigenvalues(
     loop {
         let size = basis.len() / n;
         let width = block.len() / n;
-        // M-norms before orthogonalisation: a column that loses all but 1e-10 of it is dependent.
+        // Euclidean norms before orthogonalisation: a column that loses all but 1e-10 of its
+        // norm is dependent.
         let original_norms: Vec<f64> = (0..width)
-            .map(|j| {
-                m.mul(&block[j * n..(j + 1) * n], &mut mx);
-                dot(&block[j * n..(j + 1) * n], &mx).sqrt()
-            })
+            .map(|j| dot(&block[j * n..(j + 1) * n], &block[j * n..(j + 1) * n]).sqrt())
             .collect();
-        // Block Gram–Schmidt against the basis, twice: X -= V (Vᵀ M X) = V ((M V)ᵀ X).
+        // Block Gram–Schmidt: X -= V (Vᵀ M X) = V ((M V)ᵀ X), first against the newest blocks
+        // only (A is M-self-adjoint, so in exact arithmetic A V_k is M-orthogonal to all but the
+        // last two blocks: the Lanczos recurrence), then once against the whole basis, which
+        // removes what rounding left ("twice is enough").
         if size > 0 {
-            for _ in 0..2 {
-                let v = MatRef::from_column_major_slice(&basis, n, size);
-                let mv = MatRef::from_column_major_slice(&m_basis, n, size);
+            let recent = size.min(2 * b);
+            for start in [size - recent, 0] {
+                let v = MatRef::from_column_major_slice(&basis[start * n..], n, size - start);
+                let mv = MatRef::from_column_major_slice(&m_basis[start * n..], n, size - start);
                 let mut x = MatMut::from_column_major_slice_mut(&mut block, n, width);
                 let c = mv.transpose() * x.as_ref();
                 x -= v * &c;
@@ -153,9 +155,13 @@ pub fn smallest_eigenvalues(
                         .for_each(|(xi, vi)| *xi -= c * vi);
                 }
             }
+            let left = dot(&x, &x).sqrt();
+            if !left.is_finite() || left <= 1e-10 * original_norms[j] {
+                continue;
+            }
             m.mul(&x, &mut mx);
             let norm = dot(&x, &mx).sqrt();
-            if norm.is_nan() || norm <= 1e-10 * original_norms[j] || !norm.is_finite() {
+            if !norm.is_finite() || norm == 0.0 {
                 continue;
             }
             basis.extend(x.iter().map(|xi| xi / norm));
