@@ -188,7 +188,7 @@ impl Method {
                     String::new()
                 } else {
                     format!(
-                        " sample-mesh v2 n={subsample} fps-{} first=vertex0",
+                        " sample-mesh v3 n={subsample} fps-{} first=vertex0",
                         geodesic.name()
                     )
                 },

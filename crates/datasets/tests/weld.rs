@@ -158,12 +158,22 @@ fn sample_meshes_of_welded_poses_connect_across_the_welds() {
                 FirstSample::Vertex(0),
             );
             assert_eq!(samples.n_samples(), n);
-            // Bridges make non-manifold edges: the triangles are the plain dual, reported so.
+            // Bridges make non-manifold edges: the triangles come from the manifold core (the
+            // shape without its bridges), so they have the unwelded shape's topology.
+            let t = samples.topology;
             assert_eq!(
-                samples.topology.connectivity,
-                geodesic::Connectivity::VoronoiDual
+                t.connectivity,
+                geodesic::Connectivity::Collapsed,
+                "{name} {n}"
             );
-            assert_eq!(samples.topology.graph_components, 1, "{name} {n}");
+            assert!(t.is_manifold(), "{name} {n}: {t:?}");
+            assert_eq!(t.left_out_triangles, report.triangles_added, "{name} {n}");
+            assert_eq!(
+                t.euler_characteristic,
+                mesh.euler_characteristic() + t.capped_holes as i64,
+                "{name} {n}: {t:?}"
+            );
+            assert_eq!(t.graph_components, 1, "{name} {n}");
             // The two ends of each weld are many sample hops apart on the unwelded shape and
             // at most one apart on the welded one.
             for pair in &report.pairs {

@@ -7,11 +7,14 @@
 //! full-mesh edge, and a full-mesh triangle whose three corners lie in three different cells
 //! gives the sample triangle of those cells, oriented as it is. On a fine enough sampling of a
 //! manifold this is a triangulation of the same topology (Leibon and Letscher 2000); on a
-//! coarse one, or where four cells meet at a point, it need not be. So for manifold inputs the
-//! dual is realised by topology-preserving edge collapses of the full mesh onto the samples
+//! coarse one, or where four cells meet at a point, it need not be. So the dual is realised by
+//! topology-preserving edge collapses of the full mesh onto the samples
 //! ([`Connectivity::Collapsed`]), which equal the dual where it is a triangulation and keep the
-//! input's topology where it is not. [`SampleTopology`] reports what the triangles are, so no
-//! caller gets a broken mesh unknowingly.
+//! input's topology where it is not. A non-manifold input (a welded shape) is triangulated on
+//! its manifold core, without the triangles that give an edge a third one (the bridges); the
+//! cells those join are still edges of the sample graph, so the welds shorten its paths.
+//! [`SampleTopology`] reports what the triangles are, so no caller gets a broken mesh
+//! unknowingly.
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -48,12 +51,13 @@ pub struct SampleMesh {
 /// How a sample mesh's triangles were made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Connectivity {
-    /// Topology-preserving collapses of the full mesh onto the samples, each vertex into its
-    /// own Voronoi cell where possible: the Voronoi dual wherever that is a triangulation, and a
-    /// manifold of the input's topology everywhere.
+    /// Topology-preserving collapses of the full mesh (of its manifold core, for non-manifold
+    /// inputs) onto the samples, each vertex into its own Voronoi cell where possible: the
+    /// Voronoi dual wherever that is a triangulation, and a manifold of the input's topology
+    /// everywhere.
     Collapsed,
-    /// The plain Voronoi dual: used for non-manifold (welded) inputs, and where collapses would
-    /// have had to change the topology (`stuck_vertices`).
+    /// The plain Voronoi dual: used where collapses would have had to change the topology
+    /// (`stuck_vertices`).
     VoronoiDual,
 }
 
@@ -63,10 +67,13 @@ pub struct SampleTopology {
     /// How the triangles were made.
     pub connectivity: Connectivity,
     /// Full-mesh vertices that no topology-preserving collapse could remove (then the
-    /// triangles are the plain dual); zero for non-manifold inputs, which are not collapsed.
+    /// triangles are the plain dual).
     pub stuck_vertices: usize,
     /// Holes of the input closed by the collapses because they were too small to keep.
     pub capped_holes: usize,
+    /// Input triangles outside its manifold core (a welded mesh's bridges): the cells they
+    /// join are edges of the sample graph, but not of its triangles.
+    pub left_out_triangles: usize,
     /// V - E + F of the triangles (V: samples, E: edges of the triangles).
     pub euler_characteristic: i64,
     /// Triangle edges with one triangle.
@@ -117,7 +124,12 @@ impl SampleMesh {
             "the solver is on another mesh"
         );
         let fps = farthest_point_sampling(solver, n_samples, first);
-        let cell = &connected_cells(full, &fps.indices, &fps.distance_to_samples);
+        // Non-manifold inputs (welded ones) are triangulated on their manifold core, the input
+        // without the triangles that would give an edge a third one (the welding bridges); the
+        // left-out triangles still join cells in the sample graph below.
+        let (core, left_out_triangles) = manifold_core(full);
+        let base = core.as_ref().unwrap_or(full);
+        let cell = &connected_cells(base, &fps.indices, &fps.distance_to_samples);
         let mut edges = BTreeSet::new();
         for &[a, b] in full.edges().iter() {
             let (ca, cb) = (cell[a as usize], cell[b as usize]);
@@ -125,22 +137,22 @@ impl SampleMesh {
                 edges.insert([ca.min(cb), ca.max(cb)]);
             }
         }
-        // Manifold inputs: collapse onto the samples; where that cannot keep the topology, or
-        // the input is not a manifold (welded), the plain dual.
-        let mut stuck_vertices = 0;
+        // Collapse the (core) manifold onto the samples; where that cannot keep the topology,
+        // the plain dual.
+        let stuck_vertices;
         let mut capped_holes = 0;
         let mut collapsed = None;
-        if full.edge_counts().n_nonmanifold == 0 {
+        {
             let mut kept = vec![false; full.n_vertices()];
             for &s in &fps.indices {
                 kept[s] = true;
             }
-            let mut result = collapse_onto(full, &kept, cell, &fps.distance_to_samples);
+            let mut result = collapse_onto(base, &kept, cell, &fps.distance_to_samples);
             if result.stuck > 0 {
                 // Holes smaller than the sample spacing cannot keep three boundary vertices
                 // each: cap them (a fan to a vertex at the hole's centroid, which is collapsed
                 // like any other) and try again.
-                if let Some((capped, holes)) = cap_holes(full) {
+                if let Some((capped, holes)) = cap_holes(base) {
                     let mut kept = kept.clone();
                     let mut cells = cell.clone();
                     let mut distance = fps.distance_to_samples.clone();
@@ -186,6 +198,7 @@ impl SampleMesh {
         topology.connectivity = connectivity;
         topology.stuck_vertices = stuck_vertices;
         topology.capped_holes = capped_holes;
+        topology.left_out_triangles = left_out_triangles;
         Self {
             positions: fps.indices.iter().map(|&v| full.position(v)).collect(),
             samples: fps.indices.clone(),
@@ -252,6 +265,30 @@ fn connected_cells(full: &Mesh, samples: &[usize], distance: &[f64]) -> Vec<u32>
             return cell;
         }
     }
+}
+
+/// The input's manifold core, if it is not a manifold itself: its triangles in order, leaving
+/// out each that would give one of its edges a third triangle; and how many were left out.
+fn manifold_core(mesh: &Mesh) -> (Option<Mesh>, usize) {
+    if mesh.edge_counts().n_nonmanifold == 0 {
+        return (None, 0);
+    }
+    let mut uses: BTreeMap<[u32; 2], u8> = BTreeMap::new();
+    let mut kept = Vec::with_capacity(mesh.n_triangles());
+    for t in mesh.triangles() {
+        let edges = [0, 1, 2].map(|i| {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            [a.min(b), a.max(b)]
+        });
+        if edges.iter().all(|e| uses.get(e).copied().unwrap_or(0) < 2) {
+            for e in edges {
+                *uses.entry(e).or_default() += 1;
+            }
+            kept.push(*t);
+        }
+    }
+    let left_out = mesh.n_triangles() - kept.len();
+    (Mesh::new(mesh.positions().to_vec(), kept).ok(), left_out)
 }
 
 /// `mesh` with each boundary loop closed by a fan to a new vertex at the loop's centroid, and
@@ -346,6 +383,7 @@ fn check_topology(n: usize, triangles: &[[u32; 3]], graph_edges: &[[u32; 2]]) ->
         connectivity: Connectivity::VoronoiDual,
         stuck_vertices: 0,
         capped_holes: 0,
+        left_out_triangles: 0,
         euler_characteristic: n as i64 - uses.len() as i64 + triangles.len() as i64,
         boundary_edges,
         non_manifold_edges,
