@@ -62,10 +62,14 @@ impl IndexedHeap {
             if !Self::less(item, self.items[parent]) {
                 break;
             }
-            self.items[at] = self.items[parent];
-            self.slot[self.items[at].1 as usize] = at as u32;
+            self.put(at, self.items[parent]);
             at = parent;
         }
+        self.put(at, item);
+    }
+
+    /// Stores `item` in slot `at` and records where it is.
+    fn put(&mut self, at: usize, item: (f64, u32)) {
         self.items[at] = item;
         self.slot[item.1 as usize] = at as u32;
     }
@@ -87,12 +91,10 @@ impl IndexedHeap {
             if !Self::less(self.items[best], item) {
                 break;
             }
-            self.items[at] = self.items[best];
-            self.slot[self.items[at].1 as usize] = at as u32;
+            self.put(at, self.items[best]);
             at = best;
         }
-        self.items[at] = item;
-        self.slot[item.1 as usize] = at as u32;
+        self.put(at, item);
     }
 }
 
