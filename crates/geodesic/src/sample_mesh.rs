@@ -129,7 +129,7 @@ impl SampleMesh {
         // left-out triangles still join cells in the sample graph below.
         let (core, left_out_triangles) = manifold_core(full);
         let base = core.as_ref().unwrap_or(full);
-        let cell = &connected_cells(base, &fps.indices, &fps.distance_to_samples);
+        let cell = &connected_cells(base, full, &fps.indices, &fps.distance_to_samples);
         let mut edges = BTreeSet::new();
         for &[a, b] in full.edges().iter() {
             let (ca, cb) = (cell[a as usize], cell[b as usize]);
@@ -228,43 +228,54 @@ impl SampleMesh {
 /// minimises `d(w) + |uw|` (the cell its distance came from). Assigning each vertex by its own
 /// nearest sample instead lets the small errors of approximate distances near cell borders
 /// make islands and ragged borders, which the dual turns into spurious triangles.
-fn connected_cells(full: &Mesh, samples: &[usize], distance: &[f64]) -> Vec<u32> {
-    let n = full.n_vertices();
-    let adjacency = full.vertex_adjacency();
+fn connected_cells(base: &Mesh, full: &Mesh, samples: &[usize], distance: &[f64]) -> Vec<u32> {
+    let n = base.n_vertices();
     let mut cell = vec![NO_SAMPLE; n];
     for (k, &s) in samples.iter().enumerate() {
         cell[s] = k as u32;
     }
     let mut order: Vec<usize> = (0..n).filter(|&v| distance[v].is_finite()).collect();
     order.sort_by(|&a, &b| distance[a].total_cmp(&distance[b]).then(a.cmp(&b)));
-    // Two passes: a vertex whose assigned neighbours all come later (a local minimum of
-    // approximate distances) is assigned on the next pass; a few passes settle all.
-    loop {
-        let mut waiting = false;
-        for &u in &order {
-            if cell[u] != NO_SAMPLE {
-                continue;
+    // Passes along `base`'s edges: a vertex whose assigned neighbours all come later (a local
+    // minimum of approximate distances) is assigned on the next pass. Vertices that `base`
+    // does not join to any cell (in no triangle of a non-manifold input's core) are then
+    // assigned along the full mesh's edges.
+    for graph in [base, full] {
+        let adjacency = graph.vertex_adjacency();
+        loop {
+            let (mut waiting, mut assigned) = (false, false);
+            for &u in &order {
+                if cell[u] != NO_SAMPLE {
+                    continue;
+                }
+                let best = adjacency
+                    .of(u)
+                    .iter()
+                    .map(|&w| w as usize)
+                    .filter(|&w| cell[w] != NO_SAMPLE)
+                    .map(|w| {
+                        let through =
+                            distance[w] + vec3::distance(graph.position(u), graph.position(w));
+                        (through, w)
+                    })
+                    .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                match best {
+                    Some((_, w)) => {
+                        cell[u] = cell[w];
+                        assigned = true;
+                    }
+                    None => waiting = true,
+                }
             }
-            let best = adjacency
-                .of(u)
-                .iter()
-                .map(|&w| w as usize)
-                .filter(|&w| cell[w] != NO_SAMPLE)
-                .map(|w| {
-                    let through =
-                        distance[w] + mesh::vec3::distance(full.position(u), full.position(w));
-                    (through, w)
-                })
-                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            match best {
-                Some((_, w)) => cell[u] = cell[w],
-                None => waiting = true,
+            if !waiting {
+                return cell;
             }
-        }
-        if !waiting {
-            return cell;
+            if !assigned {
+                break;
+            }
         }
     }
+    cell
 }
 
 /// The input's manifold core, if it is not a manifold itself: its triangles in order, leaving

@@ -199,3 +199,28 @@ fn distances_between_components_are_infinite() {
             .all(|&c| c == NO_SAMPLE)
     );
 }
+
+#[test]
+fn a_fin_outside_the_manifold_core_still_gets_a_cell() {
+    // A sphere with a fin: one triangle on an edge that already has two, to a new vertex. The
+    // manifold core leaves the fin out, so its tip is joined to the rest only outside the core.
+    let sphere = icosphere(2, 1.0);
+    let [a, b, _] = sphere.triangles()[0];
+    let (pa, pb) = (sphere.position(a as usize), sphere.position(b as usize));
+    let mut positions = sphere.positions().to_vec();
+    positions.push(mesh::vec3::scale(mesh::vec3::add(pa, pb), 0.52));
+    let tip = (positions.len() - 1) as u32;
+    let mut triangles = sphere.triangles().to_vec();
+    triangles.push([a, b, tip]);
+    let finned = Mesh::new(positions, triangles).unwrap();
+    let solver = FastMarching::new(&finned);
+    let samples = SampleMesh::new(&finned, &solver, 40, FirstSample::Vertex(0));
+    assert_eq!(samples.n_samples(), 40);
+    assert_eq!(
+        samples.topology.left_out_triangles, 1,
+        "{:?}",
+        samples.topology
+    );
+    assert!(samples.nearest_sample.iter().all(|&c| c != NO_SAMPLE));
+    assert_eq!(samples.topology.graph_components, 1);
+}
