@@ -10,7 +10,6 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use geodesic::{
@@ -52,14 +51,6 @@ fn ms_per_source(solver: &dyn DistanceSolver, sources: &[usize]) -> f64 {
     times[times.len() / 2]
 }
 
-fn data_dir() -> PathBuf {
-    std::env::var_os("TISIM_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
-        })
-}
-
 fn main() {
     println!("| mesh | solver | ms per source | mean relative error |");
     println!("|---|---|---:|---:|");
@@ -87,14 +78,11 @@ fn main() {
         );
     }
 
-    let path = data_dir().join("tosca/david0.off");
-    let Ok((david, _)) = read_mesh(&path, &RepairOptions::none()) else {
-        println!(
-            "david0 rows skipped: {} not found (set TISIM_DATA_DIR)",
-            path.display()
-        );
+    // The shared data, found as the tests find it (testdata says why when it is absent).
+    let Some(path) = testdata::tosca("geodesic bench, david0 rows", "david0") else {
         return;
     };
+    let (david, _) = read_mesh(&path, &RepairOptions::none()).expect("david0 reads");
     let rows = common::exact_reference();
     let timing_sources: Vec<usize> = (0..21).map(|k| k * (david.n_vertices() / 21)).collect();
     for (name, solver) in solvers(&david) {
@@ -124,6 +112,19 @@ fn main() {
     let sample_mesh_time = start.elapsed().as_secs_f64();
     println!("| stencils | {build:.2} |");
     println!("| 1000 farthest-point samples | {fps:.2} |");
+    // The incremental field against a fresh multi-source march from the same samples.
+    let multi = solver.distances(&samples.indices, &Stop::NEVER);
+    let (mut gap, mut count) = (0.0, 0usize);
+    for (fresh, incremental) in multi.iter().zip(&samples.distance_to_samples) {
+        if *fresh > 0.0 && fresh.is_finite() {
+            gap += (fresh - incremental).abs() / fresh;
+            count += 1;
+        }
+    }
+    println!(
+        "| (their field: mean relative difference from a multi-source march {:.1e}) | |",
+        gap / count as f64
+    );
     println!(
         "| 1000 × 1000 matrix on {} threads (max asymmetry {:.2}%) | {matrix_time:.2} |",
         rayon::current_num_threads(),
