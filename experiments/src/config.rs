@@ -179,6 +179,15 @@ pub enum GeodesicConfig {
 }
 
 impl GeodesicConfig {
+    /// The config's name for a library choice.
+    pub fn from_method(method: geodesic::GeodesicMethod) -> Self {
+        match method {
+            geodesic::GeodesicMethod::FastMarching => GeodesicConfig::FastMarching,
+            geodesic::GeodesicMethod::KimmelSethian => GeodesicConfig::KimmelSethian,
+            geodesic::GeodesicMethod::Dijkstra => GeodesicConfig::Dijkstra,
+        }
+    }
+
     /// The library's choice.
     pub fn method(self) -> geodesic::GeodesicMethod {
         match self {
@@ -219,80 +228,6 @@ impl WeldingConfig {
     }
 }
 
-/// A D2 histogram range: `"per-pair"` or a number (in the units after preprocessing).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum RangeConfig {
-    /// A fixed upper end.
-    Fixed(f64),
-    /// `"per-pair"`.
-    Named(RangeName),
-}
-
-/// The named ranges.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RangeName {
-    /// The larger of the two shapes' largest distances.
-    PerPair,
-}
-
-/// The methods tisim has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum MethodKind {
-    /// The D2 shape distribution (Osada et al. 2002) with the earth mover's distance.
-    D2,
-    /// Extrinsic distance after ICP alignment (the paper's eqs. 5–8).
-    Icp,
-    /// Shape-DNA: the first Laplace–Beltrami eigenvalues (Reuter et al. 2006).
-    ShapeDna,
-}
-
-/// How two Shape-DNA spectra are compared.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SpectrumComparisonConfig {
-    /// The Euclidean norm of the difference (the paper).
-    Euclidean,
-    /// The sum of relative differences.
-    Relative,
-}
-
-/// Where D2 takes its points.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum D2SamplingConfig {
-    /// Drawn at random, uniformly by area (Osada et al. 2002).
-    #[default]
-    Area,
-    /// Farthest-point samples (the paper's "uniform subsampling based on farthest point
-    /// sampling", section 5.3), by geodesic distance.
-    FarthestPoint,
-}
-
-/// ICP's error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IcpVariantConfig {
-    /// Closest points (Besl and McKay).
-    PointToPoint,
-    /// Tangent planes (Chen and Medioni).
-    PointToPlane,
-}
-
-/// Which extrinsic distance ICP reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IcpDistanceConfig {
-    /// Root mean square closest-point distance.
-    Rms,
-    /// The largest closest-point distance (non-symmetric Hausdorff, eq. 6).
-    Hausdorff,
-    /// Root mean square over the closest `1 - trim` share.
-    TrimmedRms,
-}
-
 /// How an asymmetric distance is made symmetric.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -305,232 +240,74 @@ pub enum SymmetrizeConfig {
     Min,
 }
 
-/// One method and its parameters. Which keys belong to which kind is checked by
-/// [`Config::check`]; missing ones take the method's defaults (written out in the resolved
-/// config).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+impl SymmetrizeConfig {
+    /// The evaluation's policy.
+    pub fn policy(self) -> eval::Symmetrization {
+        match self {
+            SymmetrizeConfig::Max => eval::Symmetrization::Max,
+            SymmetrizeConfig::Mean => eval::Symmetrization::Mean,
+            SymmetrizeConfig::Min => eval::Symmetrization::Min,
+        }
+    }
+}
+
+/// One `[[methods]]` entry: its `kind`, its `name`, and the kind's own keys, which the kind's
+/// module in `methods/` reads and checks (so each method owns its keys).
+#[derive(Debug, Clone, PartialEq)]
 pub struct MethodConfig {
-    /// Which method.
-    pub kind: MethodKind,
+    /// Which method (`d2`, `icp`, `shape-dna`, ...).
+    pub kind: String,
     /// Label in outputs; default: the kind.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// D2: points per surface (drawn, or farthest-point samples).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub n_points: Option<usize>,
-    /// D2: `"area"` (random, uniform by area) or `"farthest-point"` (the paper's).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sampling: Option<D2SamplingConfig>,
-    /// D2: random pairs of points.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub n_pairs: Option<usize>,
-    /// D2: histogram bins (the paper: 125).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub n_bins: Option<usize>,
-    /// D2: histogram range, `"per-pair"` or a number.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub range: Option<RangeConfig>,
-    /// ICP: farthest-point samples per shape (the paper: 1000).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub n_samples: Option<usize>,
-    /// ICP, Shape-DNA (with `subsample`) and D2 (with `sampling = "farthest-point"`): the
-    /// geodesic solver of the farthest point sampling.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub geodesic: Option<GeodesicConfig>,
-    /// ICP: `"point-to-point"` or `"point-to-plane"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub variant: Option<IcpVariantConfig>,
-    /// ICP: most iterations.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_iterations: Option<usize>,
-    /// ICP: relative improvement below which it stops.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tolerance: Option<f64>,
-    /// ICP: start from the principal-axis alignments.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub principal_axes: Option<bool>,
-    /// ICP: further random starting rotations.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub extra_rotations: Option<usize>,
-    /// ICP: share of the worst correspondences ignored (fit and `trimmed-rms`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub trim: Option<f64>,
-    /// ICP: `"rms"`, `"hausdorff"` or `"trimmed-rms"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub distance: Option<IcpDistanceConfig>,
-    /// Asymmetric methods (ICP): `"max"`, `"mean"` or `"min"` of d(i, j) and d(j, i).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub symmetrize: Option<SymmetrizeConfig>,
-    /// Shape-DNA: nonzero eigenvalues kept (the paper: 20).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub n_eigenvalues: Option<usize>,
-    /// Shape-DNA: compute on a sample mesh of this many farthest-point samples (the paper: 500);
-    /// 0 for the full-resolution mesh.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub subsample: Option<usize>,
-    /// Shape-DNA: lumped instead of consistent mass matrix.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lumped_mass: Option<bool>,
-    /// Shape-DNA: multiply eigenvalues by the area (scale invariance).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub normalize_area: Option<bool>,
-    /// Shape-DNA: divide the i-th eigenvalue by i.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub reweight: Option<bool>,
-    /// Shape-DNA: `"euclidean"` or `"relative"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub comparison: Option<SpectrumComparisonConfig>,
+    /// Every other key of the entry.
+    pub keys: toml::Table,
 }
 
 impl MethodConfig {
     /// The label used in file names and tables.
     pub fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| match self.kind {
-            MethodKind::D2 => "d2".into(),
-            MethodKind::Icp => "icp".into(),
-            MethodKind::ShapeDna => "shape-dna".into(),
-        })
+        self.name.clone().unwrap_or_else(|| self.kind.clone())
     }
+}
 
-    /// The parameter keys set in this entry (besides `kind` and `name`).
-    fn parameter_keys(&self) -> Vec<&'static str> {
-        [
-            ("n_points", self.n_points.is_some()),
-            ("sampling", self.sampling.is_some()),
-            ("n_pairs", self.n_pairs.is_some()),
-            ("n_bins", self.n_bins.is_some()),
-            ("range", self.range.is_some()),
-            ("n_samples", self.n_samples.is_some()),
-            ("geodesic", self.geodesic.is_some()),
-            ("variant", self.variant.is_some()),
-            ("max_iterations", self.max_iterations.is_some()),
-            ("tolerance", self.tolerance.is_some()),
-            ("principal_axes", self.principal_axes.is_some()),
-            ("extra_rotations", self.extra_rotations.is_some()),
-            ("trim", self.trim.is_some()),
-            ("distance", self.distance.is_some()),
-            ("symmetrize", self.symmetrize.is_some()),
-            ("n_eigenvalues", self.n_eigenvalues.is_some()),
-            ("subsample", self.subsample.is_some()),
-            ("lumped_mass", self.lumped_mass.is_some()),
-            ("normalize_area", self.normalize_area.is_some()),
-            ("reweight", self.reweight.is_some()),
-            ("comparison", self.comparison.is_some()),
-        ]
-        .into_iter()
-        .filter(|(_, set)| *set)
-        .map(|(key, _)| key)
-        .collect()
-    }
-
-    /// The parameter keys a kind takes.
-    fn allowed_keys(kind: MethodKind) -> &'static [&'static str] {
-        match kind {
-            MethodKind::D2 => &[
-                "n_points", "sampling", "geodesic", "n_pairs", "n_bins", "range",
-            ],
-            MethodKind::Icp => &[
-                "n_samples",
-                "geodesic",
-                "variant",
-                "max_iterations",
-                "tolerance",
-                "principal_axes",
-                "extra_rotations",
-                "trim",
-                "distance",
-                "symmetrize",
-            ],
-            MethodKind::ShapeDna => &[
-                "n_eigenvalues",
-                "subsample",
-                "geodesic",
-                "lumped_mass",
-                "normalize_area",
-                "reweight",
-                "comparison",
-            ],
-        }
-    }
-
-    /// The same entry with every default written out.
-    pub fn resolved(&self) -> MethodConfig {
-        let bare = MethodConfig {
-            kind: self.kind,
-            name: Some(self.name()),
-            n_points: None,
-            sampling: None,
-            n_pairs: None,
-            n_bins: None,
-            range: None,
-            n_samples: None,
-            geodesic: None,
-            variant: None,
-            max_iterations: None,
-            tolerance: None,
-            principal_axes: None,
-            extra_rotations: None,
-            trim: None,
-            distance: None,
-            symmetrize: None,
-            n_eigenvalues: None,
-            subsample: None,
-            lumped_mass: None,
-            normalize_area: None,
-            reweight: None,
-            comparison: None,
+impl<'de> Deserialize<'de> for MethodConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut keys = toml::Table::deserialize(deserializer)?;
+        let kind = match keys.remove("kind") {
+            Some(toml::Value::String(kind)) => kind,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "kind = {other}: expected the name of a method, as a string"
+                )));
+            }
+            None => return Err(D::Error::missing_field("kind")),
         };
-        match self.kind {
-            MethodKind::D2 => {
-                let d = descriptors::D2Params::default();
-                let sampling = self.sampling.unwrap_or_default();
-                MethodConfig {
-                    n_points: Some(self.n_points.unwrap_or(d.n_points)),
-                    sampling: Some(sampling),
-                    geodesic: match sampling {
-                        D2SamplingConfig::Area => None,
-                        D2SamplingConfig::FarthestPoint => Some(self.geodesic.unwrap_or_default()),
-                    },
-                    n_pairs: Some(self.n_pairs.unwrap_or(d.n_pairs)),
-                    n_bins: Some(self.n_bins.unwrap_or(d.n_bins)),
-                    range: Some(self.range.unwrap_or(RangeConfig::Named(RangeName::PerPair))),
-                    ..bare
-                }
+        let name = match keys.remove("name") {
+            Some(toml::Value::String(name)) => Some(name),
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "name = {other}: expected a string"
+                )));
             }
-            MethodKind::Icp => {
-                let d = icp::IcpParams::default();
-                MethodConfig {
-                    n_samples: Some(self.n_samples.unwrap_or(1000)),
-                    geodesic: Some(self.geodesic.unwrap_or_default()),
-                    variant: Some(self.variant.unwrap_or(IcpVariantConfig::PointToPoint)),
-                    max_iterations: Some(self.max_iterations.unwrap_or(d.max_iterations)),
-                    tolerance: Some(self.tolerance.unwrap_or(d.tolerance)),
-                    principal_axes: Some(self.principal_axes.unwrap_or(d.principal_axes)),
-                    extra_rotations: Some(self.extra_rotations.unwrap_or(d.extra_rotations)),
-                    trim: Some(self.trim.unwrap_or(0.1)),
-                    distance: Some(self.distance.unwrap_or(IcpDistanceConfig::Rms)),
-                    symmetrize: Some(self.symmetrize.unwrap_or(SymmetrizeConfig::Max)),
-                    ..bare
-                }
-            }
-            MethodKind::ShapeDna => {
-                let d = descriptors::ShapeDnaParams::default();
-                MethodConfig {
-                    n_eigenvalues: Some(self.n_eigenvalues.unwrap_or(d.n_eigenvalues)),
-                    subsample: Some(self.subsample.unwrap_or(0)),
-                    geodesic: Some(self.geodesic.unwrap_or_default()),
-                    lumped_mass: Some(self.lumped_mass.unwrap_or(d.lumped_mass)),
-                    normalize_area: Some(self.normalize_area.unwrap_or(d.normalize_area)),
-                    reweight: Some(self.reweight.unwrap_or(d.reweight)),
-                    comparison: Some(
-                        self.comparison
-                            .unwrap_or(SpectrumComparisonConfig::Euclidean),
-                    ),
-                    ..bare
-                }
-            }
+            None => None,
+        };
+        Ok(Self { kind, name, keys })
+    }
+}
+
+impl Serialize for MethodConfig {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.keys.len() + 2))?;
+        map.serialize_entry("kind", &self.kind)?;
+        if let Some(name) = &self.name {
+            map.serialize_entry("name", name)?;
         }
+        for (key, value) in &self.keys {
+            map.serialize_entry(key, value)?;
+        }
+        map.end()
     }
 }
 
@@ -572,7 +349,17 @@ impl Config {
             resolved.dataset.grid_step = Some(p.grid_step);
             resolved.dataset.bend_scale = Some(p.bend_scale);
         }
-        resolved.methods = self.methods.iter().map(MethodConfig::resolved).collect();
+        if let Ok(plan) = crate::methods::build(&self.methods, self.seed) {
+            resolved.methods = plan
+                .methods
+                .iter()
+                .map(|m| MethodConfig {
+                    kind: m.kind().to_string(),
+                    name: Some(m.name().to_string()),
+                    keys: m.resolved(),
+                })
+                .collect();
+        }
         resolved
     }
 
@@ -596,14 +383,7 @@ impl Config {
         if self.methods.is_empty() {
             bail!("methods: at least one [[methods]] entry is needed");
         }
-        let mut names: Vec<String> = self.methods.iter().map(|m| m.name()).collect();
-        names.sort();
-        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-            bail!(
-                "methods: two methods are named '{}'; give one a `name`",
-                w[0]
-            );
-        }
+        crate::methods::build(&self.methods, self.seed)?;
         let d = &self.dataset;
         match d.kind {
             DatasetKind::Generated => {
@@ -652,87 +432,6 @@ impl Config {
             ] {
                 if !(v.is_finite() && v >= 0.0) {
                     bail!("{key} = {v}: expected a number >= 0");
-                }
-            }
-        }
-        for (k, m) in self.methods.iter().enumerate() {
-            let allowed = MethodConfig::allowed_keys(m.kind);
-            if let Some(key) = m
-                .parameter_keys()
-                .into_iter()
-                .find(|key| !allowed.contains(key))
-            {
-                bail!(
-                    "methods[{k}] ('{}'): {key} is not a parameter of this kind (it takes {})",
-                    m.name(),
-                    allowed.join(", ")
-                );
-            }
-            let r = m.resolved();
-            match m.kind {
-                MethodKind::D2 => {
-                    let (points, pairs, bins) = (
-                        r.n_points.unwrap_or(0),
-                        r.n_pairs.unwrap_or(0),
-                        r.n_bins.unwrap_or(0),
-                    );
-                    if points < 2 || pairs == 0 || bins == 0 {
-                        bail!(
-                            "methods[{k}] ('{}'): n_points must be >= 2, n_pairs and n_bins >= 1",
-                            m.name()
-                        );
-                    }
-                    if m.geodesic.is_some() && r.sampling == Some(D2SamplingConfig::Area) {
-                        bail!(
-                            "methods[{k}] ('{}'): geodesic applies only with sampling = \"farthest-point\"",
-                            m.name()
-                        );
-                    }
-                    if let Some(RangeConfig::Fixed(range)) = r.range
-                        && !(range.is_finite() && range > 0.0)
-                    {
-                        bail!(
-                            "methods[{k}] ('{}'): range = {range}: expected \"per-pair\" or a number > 0",
-                            m.name()
-                        );
-                    }
-                }
-                MethodKind::Icp => {
-                    if r.n_samples.unwrap_or(0) < 3 {
-                        bail!("methods[{k}] ('{}'): n_samples must be >= 3", m.name());
-                    }
-                    if r.max_iterations.unwrap_or(0) == 0 {
-                        bail!("methods[{k}] ('{}'): max_iterations must be >= 1", m.name());
-                    }
-                    let tolerance = r.tolerance.unwrap_or(0.0);
-                    if !(tolerance.is_finite() && tolerance >= 0.0) {
-                        bail!(
-                            "methods[{k}] ('{}'): tolerance = {tolerance}: expected a number >= 0",
-                            m.name()
-                        );
-                    }
-                    let trim = r.trim.unwrap_or(0.0);
-                    if !(0.0..1.0).contains(&trim) {
-                        bail!(
-                            "methods[{k}] ('{}'): trim = {trim}: expected a share in [0, 1)",
-                            m.name()
-                        );
-                    }
-                }
-                MethodKind::ShapeDna => {
-                    let n = r.n_eigenvalues.unwrap_or(0);
-                    if n == 0 {
-                        bail!("methods[{k}] ('{}'): n_eigenvalues must be >= 1", m.name());
-                    }
-                    let subsample = r.subsample.unwrap_or(0);
-                    if subsample != 0 && subsample <= n + 1 {
-                        bail!(
-                            "methods[{k}] ('{}'): subsample must be 0 (full resolution) or more \
-                             than n_eigenvalues + 1 = {}, not {subsample}",
-                            m.name(),
-                            n + 1
-                        );
-                    }
                 }
             }
         }

@@ -174,18 +174,17 @@ pub fn build(
                         .with_context(|| format!("cannot read {}", path.display()))?;
                     let input_hash = sha256_hex(&bytes);
                     let key = sha256_hex(format!("{input_hash}|{repair:?}").as_bytes());
-                    let (m, summary) =
-                        match cache.get("mesh", &key).and_then(|b| mesh_from_bytes(&b)) {
-                            Some(cached) => cached,
-                            None => {
-                                let format = mesh::MeshFormat::from_path(&path)?;
-                                let at = mesh::Location::file(&path);
-                                let soup = mesh::io::parse_polygons(&bytes, format, &at)?;
-                                let (m, report) = mesh::build_mesh(soup, &repair, &at)?;
-                                cache.put("mesh", &key, &mesh_to_bytes(&m, &report.summary()))?;
-                                (m, report.summary())
-                            }
-                        };
+                    let (m, summary) = match cache.get("mesh", &key, mesh_from_bytes) {
+                        Some(cached) => cached,
+                        None => {
+                            let format = mesh::MeshFormat::from_path(&path)?;
+                            let at = mesh::Location::file(&path);
+                            let soup = mesh::io::parse_polygons(&bytes, format, &at)?;
+                            let (m, report) = mesh::build_mesh(soup, &repair, &at)?;
+                            cache.put("mesh", &key, &mesh_to_bytes(&m, &report.summary()))?;
+                            (m, report.summary())
+                        }
+                    };
                     (m, path.display().to_string(), input_hash, summary)
                 }
                 Source::Generated(m) => {
@@ -236,10 +235,16 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
     let params = welding.params();
     // The search and its measurements are cached; the welded mesh is rebuilt from the pairs.
     let key = sha256_hex(format!("{}|{:?}|record v2", shape.hash, params).as_bytes());
-    let record: WeldRecord = match cache
-        .get("weld", &key)
-        .and_then(|b| serde_json::from_slice(&b).ok())
-    {
+    let n_vertices = shape.mesh.n_vertices();
+    let record: WeldRecord = match cache.get("weld", &key, |bytes| {
+        serde_json::from_slice::<WeldRecord>(bytes)
+            .ok()
+            .filter(|r| {
+                r.pairs
+                    .iter()
+                    .all(|&(a, b)| a < n_vertices && b < n_vertices)
+            })
+    }) {
         Some(record) => record,
         None => {
             let (_, report) = datasets::weld(&shape.mesh, &params)

@@ -7,6 +7,7 @@
 
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod codec;
 mod config;
 mod dataset;
 mod methods;

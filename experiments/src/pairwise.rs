@@ -1,110 +1,292 @@
-//! Pairwise distances in parallel, checkpointed so that a killed run resumes where it stopped.
+//! Pairwise comparisons in parallel, checkpointed so that a killed run resumes where it stopped.
 //!
-//! Finished pairs are appended to a checkpoint file (`i j value` per line, values in full
-//! precision) after each batch. On restart, a checkpoint whose first line carries the same run
-//! key is read back (a torn last line is ignored) and only the missing pairs are computed, so
-//! the result is bit for bit that of an uninterrupted run.
+//! Finished pairs are appended to a checkpoint file after each batch, one line a pair:
+//! `i j PAYLOAD CHECK`, with the record's bytes in hex and the first 16 hex digits of the
+//! SHA-256 of `i j PAYLOAD`. On restart, a checkpoint whose first line carries the same run key
+//! is read up to its first line that is not whole and sound (a kill in the middle of a write
+//! tears the last line); the file is cut back to there before new lines are appended, so a
+//! fragment can never merge with the next record. Only the missing pairs are computed, so the
+//! result is bit for bit that of an uninterrupted run.
 
 use std::collections::HashMap;
-use std::io::Write;
+use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use indicatif::ProgressBar;
+use ndarray::Array2;
 use rayon::prelude::*;
 
-/// Computes `f(i, j)` for all pairs (`i < j` when `symmetric`, else all `i != j`) and returns the
-/// `n × n` row-major matrix with a zero diagonal. `checkpoint` is deleted on success.
-pub fn pairwise(
+use crate::codec::{Decoder, Encoder};
+use crate::progress::Stage;
+use crate::store::sha256_hex;
+
+/// What one comparison of two shapes keeps: its distance, whether its solver converged, and
+/// whatever the method wants to keep per pair (a rigid motion, a correspondence, a frontier).
+pub trait Record: Clone + Send + Sync + 'static {
+    /// The distance from the first shape to the second (units of the method).
+    fn distance(&self) -> f64;
+    /// Whether the solver converged (true for closed-form methods).
+    fn converged(&self) -> bool;
+    /// Appends the record's bytes.
+    fn encode(&self, out: &mut Encoder);
+    /// Reads a record written by [`Record::encode`].
+    fn decode(input: &mut Decoder) -> Option<Self>;
+}
+
+/// A record that is just a distance and a convergence flag (methods that keep nothing else).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scalar {
+    /// The distance.
+    pub value: f64,
+    /// Whether the solvers behind it converged.
+    pub converged: bool,
+}
+
+impl Scalar {
+    /// A distance from a closed-form computation.
+    pub fn exact(value: f64) -> Self {
+        Self {
+            value,
+            converged: true,
+        }
+    }
+}
+
+impl Record for Scalar {
+    fn distance(&self) -> f64 {
+        self.value
+    }
+    fn converged(&self) -> bool {
+        self.converged
+    }
+    fn encode(&self, out: &mut Encoder) {
+        out.f64(self.value).bool(self.converged);
+    }
+    fn decode(input: &mut Decoder) -> Option<Self> {
+        Some(Self {
+            value: input.f64()?,
+            converged: input.bool()?,
+        })
+    }
+}
+
+/// The records of every pair of `n` shapes: `(i, j)` for `i != j`, or for a symmetric method
+/// only `i < j` (then `(j, i)` reads the same record).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairRecords<R> {
+    n: usize,
+    symmetric: bool,
+    records: Vec<Option<R>>,
+}
+
+impl<R: Record> PairRecords<R> {
+    /// The pairs a method computes, in their canonical order.
+    pub fn pairs(n: usize, symmetric: bool) -> Vec<(usize, usize)> {
+        (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| if symmetric { i < j } else { i != j })
+            .collect()
+    }
+
+    /// The record of the pair (`None` on the diagonal).
+    pub fn get(&self, i: usize, j: usize) -> Option<&R> {
+        let (i, j) = if self.symmetric && i > j {
+            (j, i)
+        } else {
+            (i, j)
+        };
+        self.records.get(i * self.n + j)?.as_ref()
+    }
+
+    /// `d(i, j)` for every pair, zero on the diagonal.
+    pub fn directed_matrix(&self) -> Array2<f64> {
+        Array2::from_shape_fn((self.n, self.n), |(i, j)| {
+            self.get(i, j).map_or(0.0, |r| r.distance())
+        })
+    }
+
+    /// How many records say their solver did not converge.
+    pub fn non_converged(&self) -> usize {
+        self.records
+            .iter()
+            .flatten()
+            .filter(|r| !r.converged())
+            .count()
+    }
+
+    /// All records as bytes (for the cache).
+    pub fn encode(&self) -> Vec<u8> {
+        let mut out = Encoder::new();
+        out.usize(self.n).bool(self.symmetric);
+        for (i, j) in Self::pairs(self.n, self.symmetric) {
+            self.get(i, j).expect("complete").encode(&mut out);
+        }
+        out.finish()
+    }
+
+    /// The inverse of [`PairRecords::encode`], for `n` shapes; `None` for bytes of another shape.
+    pub fn decode(bytes: &[u8], n: usize, symmetric: bool) -> Option<Self> {
+        let mut input = Decoder::new(bytes);
+        if input.usize()? != n || input.bool()? != symmetric {
+            return None;
+        }
+        let mut records = vec![None; n * n];
+        for (i, j) in Self::pairs(n, symmetric) {
+            records[i * n + j] = Some(R::decode(&mut input)?);
+        }
+        input.finish(Self {
+            n,
+            symmetric,
+            records,
+        })
+    }
+}
+
+/// The outcome of [`pairwise`].
+pub struct PairRun<R> {
+    /// Every pair's record.
+    pub records: PairRecords<R>,
+    /// Pairs read back from a checkpoint.
+    pub resumed: usize,
+    /// Pairs computed by this call.
+    pub computed: usize,
+}
+
+/// Computes `compare(i, j)` for every pair ([`PairRecords::pairs`]), resuming from and
+/// appending to `checkpoint`. The caller deletes the checkpoint once the result is safe.
+pub fn pairwise<R: Record>(
     n: usize,
     symmetric: bool,
     checkpoint: &Path,
     run_key: &str,
-    bar: &ProgressBar,
-    f: impl Fn(usize, usize) -> Result<f64> + Sync,
-) -> Result<(Vec<f64>, usize)> {
-    let pairs: Vec<(usize, usize)> = (0..n)
-        .flat_map(|i| (0..n).map(move |j| (i, j)))
-        .filter(|&(i, j)| if symmetric { i < j } else { i != j })
-        .collect();
-    let mut done = read_checkpoint(checkpoint, run_key);
-    done.retain(|&(i, j), _| i < n && j < n);
+    stage: &Stage,
+    compare: impl Fn(usize, usize) -> Result<R> + Sync,
+) -> Result<PairRun<R>> {
+    let pairs = PairRecords::<R>::pairs(n, symmetric);
+    let header = format!("# tisim checkpoint v2 {run_key}\n");
+    let (mut done, sound_end) = read_checkpoint::<R>(checkpoint, &header, n);
     let resumed = done.len();
     let todo: Vec<(usize, usize)> = pairs
         .iter()
         .copied()
         .filter(|p| !done.contains_key(p))
         .collect();
-    bar.set_length(pairs.len() as u64);
-    bar.set_position((pairs.len() - todo.len()) as u64);
+    stage.set_length(pairs.len() as u64, resumed as u64);
 
     if let Some(parent) = checkpoint.parent() {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;
     }
-    let fresh = resumed == 0;
     let mut file = std::fs::OpenOptions::new()
         .create(true)
-        .append(!fresh)
+        .read(true)
         .write(true)
-        .truncate(fresh)
+        .truncate(false)
         .open(checkpoint)
         .with_context(|| format!("cannot open checkpoint {}", checkpoint.display()))?;
-    if fresh {
-        writeln!(file, "# {run_key}")?;
-    }
+    // Cut a torn or foreign tail (or everything, for another run's file) before appending.
+    let keep = sound_end.unwrap_or(0);
+    file.set_len(keep)
+        .and_then(|_| file.seek(SeekFrom::Start(keep)))
+        .and_then(|_| {
+            if sound_end.is_none() {
+                file.write_all(header.as_bytes())?;
+            }
+            file.flush()
+        })
+        .with_context(|| format!("cannot write checkpoint {}", checkpoint.display()))?;
+
     let batch = (todo.len() / 50).clamp(16, 4096);
     for chunk in todo.chunks(batch) {
-        let values: Vec<f64> = chunk
+        let records: Vec<R> = chunk
             .par_iter()
-            .map(|&(i, j)| f(i, j))
+            .map(|&(i, j)| compare(i, j))
             .collect::<Result<_>>()?;
         let mut text = String::new();
-        for (&(i, j), v) in chunk.iter().zip(&values) {
-            text.push_str(&format!("{i} {j} {v:?}\n"));
-            done.insert((i, j), *v);
+        for (&(i, j), record) in chunk.iter().zip(records) {
+            text.push_str(&checkpoint_line(i, j, &record));
+            done.insert((i, j), record);
         }
         file.write_all(text.as_bytes())
             .and_then(|_| file.flush())
             .with_context(|| format!("cannot write checkpoint {}", checkpoint.display()))?;
-        bar.inc(chunk.len() as u64);
+        stage.inc(chunk.len() as u64);
     }
-    bar.finish();
+    stage.finish();
 
-    let mut matrix = vec![0.0; n * n];
-    for (&(i, j), &v) in &done {
-        matrix[i * n + j] = v;
-        if symmetric {
-            matrix[j * n + i] = v;
-        }
+    let mut records = vec![None; n * n];
+    for ((i, j), record) in done {
+        records[i * n + j] = Some(record);
     }
-    Ok((matrix, resumed))
+    Ok(PairRun {
+        records: PairRecords {
+            n,
+            symmetric,
+            records,
+        },
+        resumed,
+        computed: todo.len(),
+    })
 }
 
-/// The pairs of a checkpoint written under `run_key` (empty if there is none or the key differs).
-fn read_checkpoint(path: &Path, run_key: &str) -> HashMap<(usize, usize), f64> {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return HashMap::new();
-    };
-    let mut lines = text.lines();
-    if lines.next() != Some(&format!("# {run_key}")) {
-        return HashMap::new();
+fn checkpoint_line<R: Record>(i: usize, j: usize, record: &R) -> String {
+    let mut out = Encoder::new();
+    record.encode(&mut out);
+    let hex: String = out.finish().iter().map(|b| format!("{b:02x}")).collect();
+    let body = format!("{i} {j} {hex}");
+    let check = &sha256_hex(body.as_bytes())[..16];
+    format!("{body} {check}\n")
+}
+
+/// A checkpoint line's pair and record, if the line is whole and sound.
+fn parse_line<R: Record>(line: &str, n: usize) -> Option<((usize, usize), R)> {
+    let (body, check) = line.rsplit_once(' ')?;
+    if check.len() != 16 || sha256_hex(body.as_bytes())[..16] != *check {
+        return None;
     }
-    let complete = if text.ends_with('\n') {
-        text.lines().count()
-    } else {
-        text.lines().count() - 1
+    let mut parts = body.split(' ');
+    let i: usize = parts.next()?.parse().ok()?;
+    let j: usize = parts.next()?.parse().ok()?;
+    let hex = parts.next()?;
+    if parts.next().is_some() || i >= n || j >= n || i == j || !hex.len().is_multiple_of(2) {
+        return None;
+    }
+    let bytes = (0..hex.len())
+        .step_by(2)
+        .map(|k| u8::from_str_radix(hex.get(k..k + 2)?, 16).ok())
+        .collect::<Option<Vec<u8>>>()?;
+    let mut input = Decoder::new(&bytes);
+    let record = R::decode(&mut input)?;
+    input.finish(((i, j), record))
+}
+
+/// The sound records of a checkpoint written with `header`, and the byte offset where its sound
+/// part ends (`None`: no such checkpoint, start afresh).
+fn read_checkpoint<R: Record>(
+    path: &Path,
+    header: &str,
+    n: usize,
+) -> (HashMap<(usize, usize), R>, Option<u64>) {
+    let mut done = HashMap::new();
+    let Ok(bytes) = std::fs::read(path) else {
+        return (done, None);
     };
-    lines
-        .take(complete.saturating_sub(1))
-        .filter_map(|line| {
-            let mut parts = line.split(' ');
-            let i = parts.next()?.parse().ok()?;
-            let j = parts.next()?.parse().ok()?;
-            let v: f64 = parts.next()?.parse().ok()?;
-            v.is_finite().then_some(((i, j), v))
-        })
-        .collect()
+    if !bytes.starts_with(header.as_bytes()) {
+        return (done, None);
+    }
+    let mut end = header.len();
+    // Whole lines only: the part after the last newline is torn.
+    while let Some(offset) = bytes[end..].iter().position(|&b| b == b'\n') {
+        let Some(line) = std::str::from_utf8(&bytes[end..end + offset]).ok() else {
+            break;
+        };
+        let Some((pair, record)) = parse_line::<R>(line, n) else {
+            break;
+        };
+        done.insert(pair, record);
+        end += offset + 1;
+    }
+    (done, Some(end as u64))
 }
 
 #[cfg(test)]
@@ -113,76 +295,103 @@ mod tests {
 
     use super::*;
 
-    fn value(i: usize, j: usize) -> f64 {
+    fn value(i: usize, j: usize) -> Scalar {
         // Values that need full precision to round-trip.
-        (i as f64 + 1.0).sqrt() * (j as f64 + 0.5).ln() / 3.0
+        Scalar::exact((i as f64 + 1.0).sqrt() * (j as f64 + 0.5).ln() / 3.0)
+    }
+
+    fn temp(name: &str) -> std::path::PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("tisim-pairwise-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
     }
 
     #[test]
-    fn an_interrupted_run_resumes_bit_for_bit() {
-        let dir = std::env::temp_dir().join(format!("tisim-pairwise-{}", std::process::id()));
+    fn an_interrupted_run_resumes_bit_for_bit_after_torn_lines() {
+        let dir = temp("resume");
         let checkpoint = dir.join("m.pairs");
-        let _ = std::fs::remove_file(&checkpoint);
         let n = 40;
-        let bar = ProgressBar::hidden();
-
-        let (expected, _) = pairwise(n, false, &dir.join("full.pairs"), "key", &bar, |i, j| {
+        let stage = Stage::Hidden;
+        let expected = pairwise(n, false, &dir.join("full.pairs"), "key", &stage, |i, j| {
             Ok(value(i, j))
         })
-        .unwrap();
+        .unwrap()
+        .records;
 
         // The first run fails part-way: some batches are already checkpointed.
         let calls = AtomicUsize::new(0);
-        let failing = pairwise(n, false, &checkpoint, "key", &bar, |i, j| {
+        let failing = pairwise(n, false, &checkpoint, "key", &stage, |i, j| {
             if calls.fetch_add(1, Ordering::SeqCst) >= 700 {
                 anyhow::bail!("killed");
             }
             Ok(value(i, j))
         });
         assert!(failing.is_err());
-        assert!(checkpoint.exists());
+        let whole = std::fs::read_to_string(&checkpoint).unwrap();
+        let n_lines = whole.lines().count() - 1;
+        assert!(n_lines >= 16);
 
-        // A torn last line, as a kill in the middle of a write leaves it.
-        let mut file = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&checkpoint)
-            .unwrap();
-        file.write_all(b"39 38 0.12").unwrap();
-        drop(file);
-
+        // A torn last line: the first half of a real record, as a kill mid-write leaves it.
+        let last = whole.lines().last().unwrap().to_string();
+        let torn = &last[..last.len() / 2];
+        std::fs::write(&checkpoint, format!("{whole}{torn}")).unwrap();
         let recomputed = AtomicUsize::new(0);
-        let (resumed, n_resumed) = pairwise(n, false, &checkpoint, "key", &bar, |i, j| {
+        let resumed = pairwise(n, false, &checkpoint, "key", &stage, |i, j| {
             recomputed.fetch_add(1, Ordering::SeqCst);
             Ok(value(i, j))
-        })
-        .unwrap();
-        assert!(n_resumed >= 16, "whole batches were kept");
-        assert_eq!(n_resumed + recomputed.load(Ordering::SeqCst), n * (n - 1));
-        assert_eq!(resumed, expected, "bit for bit");
+        });
+        let resumed = resumed.unwrap();
+        assert_eq!(resumed.resumed, n_lines, "every whole line is kept");
+        assert_eq!(resumed.computed, recomputed.load(Ordering::SeqCst));
+        assert_eq!(resumed.resumed + resumed.computed, n * (n - 1));
+        assert_eq!(resumed.records, expected, "bit for bit");
+        // The torn fragment was cut away: every line of the file now reads back.
+        let text = std::fs::read_to_string(&checkpoint).unwrap();
+        for line in text.lines().skip(1) {
+            assert!(parse_line::<Scalar>(line, n).is_some(), "{line}");
+        }
+
+        // A fragment that happens to be a prefix of a valid line ("17 20 0.4" before
+        // "17 20 0.4567" in the old format) is refused by the check digits.
+        let mut bad = last.clone();
+        bad.truncate(bad.len() - 1);
+        bad.push(if last.ends_with('0') { '1' } else { '0' });
+        assert!(parse_line::<Scalar>(&bad, n).is_none());
+        assert!(parse_line::<Scalar>(&last, n).is_some());
 
         // A checkpoint of another run (different key) is ignored.
-        let (again, n_resumed) = pairwise(n, false, &checkpoint, "other key", &bar, |i, j| {
+        let again = pairwise(n, false, &checkpoint, "other key", &stage, |i, j| {
             Ok(value(i, j))
         })
         .unwrap();
-        assert_eq!(n_resumed, 0);
-        assert_eq!(again, expected);
+        assert_eq!(again.resumed, 0);
+        assert_eq!(again.records, expected);
     }
 
     #[test]
-    fn symmetric_runs_fill_both_triangles() {
-        let dir = std::env::temp_dir().join(format!("tisim-pairwise-sym-{}", std::process::id()));
-        let (m, _) = pairwise(
+    fn symmetric_runs_read_both_ways_and_round_trip() {
+        let dir = temp("sym");
+        let run = pairwise(
             5,
             true,
             &dir.join("s.pairs"),
             "k",
-            &ProgressBar::hidden(),
-            |i, j| Ok((i * 10 + j) as f64),
+            &Stage::Hidden,
+            |i, j| Ok(Scalar::exact((i * 10 + j) as f64)),
         )
         .unwrap();
-        assert_eq!(m[5 + 3], 13.0);
-        assert_eq!(m[3 * 5 + 1], 13.0);
-        assert_eq!(m[2 * 5 + 2], 0.0);
+        assert_eq!(run.computed, 10);
+        let m = run.records.directed_matrix();
+        assert_eq!(m[[1, 3]], 13.0);
+        assert_eq!(m[[3, 1]], 13.0);
+        assert_eq!(m[[2, 2]], 0.0);
+        let bytes = run.records.encode();
+        assert_eq!(
+            PairRecords::<Scalar>::decode(&bytes, 5, true).as_ref(),
+            Some(&run.records)
+        );
+        assert!(PairRecords::<Scalar>::decode(&bytes, 6, true).is_none());
+        assert!(PairRecords::<Scalar>::decode(&bytes[..bytes.len() - 1], 5, true).is_none());
     }
 }

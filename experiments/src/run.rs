@@ -1,21 +1,18 @@
 //! `tisim run CONFIG`: the whole pipeline, from the config to the results folder.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use rayon::prelude::*;
 use serde_json::json;
 
 use crate::config::Config;
 use crate::dataset::{self, Shape};
-use crate::methods::Method;
+use crate::methods::{self, Computed, Configured, PairCounts, RunContext};
 use crate::outputs::{matrix_csv, npy_bytes, write_text};
-use crate::pairwise::pairwise;
 use crate::plots;
 use crate::progress::Progress;
-use crate::store::{Cache, bytes_to_f64s, f64s_to_bytes, sha256_hex, write_atomic};
+use crate::store::{Cache, write_atomic};
 
 /// Options of a run beyond the config.
 #[derive(Debug, Clone)]
@@ -37,7 +34,7 @@ struct MethodResult {
     retrieval: eval::RetrievalScores,
     describe_seconds: f64,
     compare_seconds: f64,
-    resumed_pairs: usize,
+    pairs: PairCounts,
     non_converged: usize,
     compare_key: String,
 }
@@ -68,12 +65,20 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
 
     // A method that fails (a shape it cannot describe, say) is reported and skipped: the other
-    // methods' results are still written, and finished work stays in the cache.
+    // methods' results are still written, and finished work stays in the cache. A method that
+    // needs a failed one fails too.
+    let plan = methods::build(&config.methods, config.seed)?;
+    let context = RunContext {
+        shapes: &shapes,
+        cache: &cache,
+        out: &out,
+        progress: &progress,
+    };
+    let outcomes = methods::run_all(&plan, &context);
     let mut results = Vec::new();
     let mut failures: Vec<(String, String)> = Vec::new();
-    for method_config in &config.methods {
-        let method = Method::from_config(method_config, config.seed);
-        match run_method(&method, &shapes, &cache, &out, &progress) {
+    for (method, outcome) in plan.methods.iter().zip(outcomes) {
+        match outcome.and_then(|computed| finish_method(method.as_ref(), computed, &shapes, &out)) {
             Ok(result) => {
                 stages.push((format!("{} describe", result.name), result.describe_seconds));
                 stages.push((format!("{} compare", result.name), result.compare_seconds));
@@ -128,6 +133,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         &report_md(&config, &shapes, &results),
     )?;
     let mut manifest = manifest(&config, config_path, &shapes, &results, &stages);
+    manifest["cache_damaged"] = json!(cache.damaged());
     manifest["failed_methods"] = json!(
         failures
             .iter()
@@ -170,93 +176,39 @@ fn resolve_data_dir(config: &Config, options: &RunOptions) -> Result<Option<Path
     Ok(Some(dir))
 }
 
-fn run_method(
-    method: &Method,
+/// Writes a method's matrices and scores it.
+fn finish_method(
+    method: &dyn Configured,
+    computed: Computed,
     shapes: &[Shape],
-    cache: &Cache,
     out: &Path,
-    progress: &Progress,
 ) -> Result<MethodResult> {
     let name = method.name().to_string();
-    let started = Instant::now();
-    let bar = progress.stage(&format!("{name} describe"), shapes.len());
-    let descriptions: Vec<_> = shapes
-        .par_iter()
-        .map(|s| {
-            let d = method.describe(s, cache);
-            bar.inc(1);
-            d
-        })
-        .collect::<Result<_>>()?;
-    bar.finish();
-    let describe_seconds = started.elapsed().as_secs_f64();
-
-    let started = Instant::now();
-    let hashes: Vec<&str> = shapes.iter().map(|s| s.hash.as_str()).collect();
-    let run_key = sha256_hex(format!("{}|{}", method.compare_key(), hashes.join(",")).as_bytes());
-    let checkpoint = out.join("partial").join(format!("{name}.pairs"));
-    let bar = progress.stage(&format!("{name} compare"), 0);
-    // A finished matrix is cached under the run key (with its non-converged count last), so a
-    // rerun recomputes no pair.
-    let n = shapes.len();
-    let cached = cache
-        .get("pairs", &run_key)
-        .and_then(|b| bytes_to_f64s(&b))
-        .filter(|v| v.len() == n * n + 1);
-    let (raw, resumed_pairs, non_converged) = if let Some(mut values) = cached {
-        let non_converged = values.pop().unwrap_or(0.0) as usize;
-        bar.finish();
-        (values, n * (n - 1), non_converged)
-    } else {
-        // Counted over the pairs computed in this run (resumed pairs were counted before).
-        let non_converged = AtomicUsize::new(0);
-        let (raw, resumed_pairs) = pairwise(
-            n,
-            method.is_symmetric(),
-            &checkpoint,
-            &run_key,
-            &bar,
-            |i, j| {
-                let c = method.compare(&descriptions[i], &descriptions[j])?;
-                if !c.converged {
-                    non_converged.fetch_add(1, Ordering::Relaxed);
-                }
-                Ok(c.value)
-            },
-        )?;
-        let non_converged = non_converged.into_inner();
-        let mut record = raw.clone();
-        record.push(non_converged as f64);
-        cache.put("pairs", &run_key, &f64s_to_bytes(&record))?;
-        (raw, resumed_pairs, non_converged)
-    };
-    let compare_seconds = started.elapsed().as_secs_f64();
-
     let names: Vec<String> = shapes.iter().map(|s| s.name.clone()).collect();
     let matrix = eval::DistanceMatrix::new(
         names.clone(),
         shapes.iter().map(|s| s.class.clone()).collect(),
         shapes.iter().map(|s| s.welded).collect(),
-        raw,
-    )?;
+        computed.directed,
+    )
+    .with_context(|| format!("{name}: distance matrix"))?;
     let symmetric = matrix.symmetrized(method.symmetrization());
     let distances = out.join("distances");
-    write_text(
-        &distances.join(format!("{name}.csv")),
-        &matrix_csv(&names, symmetric.values()),
-    )?;
-    write_atomic(
-        &distances.join(format!("{name}.npy")),
-        &npy_bytes(names.len(), symmetric.values()),
-    )?;
+    let mut matrices = vec![(name.clone(), &symmetric)];
+    let directed = format!("{name}.directed");
     if !method.is_symmetric() {
+        matrices.push((directed, &matrix));
+    }
+    for (file, m) in matrices {
         write_text(
-            &distances.join(format!("{name}.raw.csv")),
-            &matrix_csv(&names, matrix.values()),
+            &distances.join(format!("{file}.csv")),
+            &matrix_csv(&names, m.values()),
+        )?;
+        write_atomic(
+            &distances.join(format!("{file}.npy")),
+            &npy_bytes(m.values())?,
         )?;
     }
-    let _ = std::fs::remove_file(&checkpoint);
-    let _ = std::fs::remove_dir(out.join("partial"));
 
     let roc = eval::roc_curve(&symmetric).with_context(|| format!("ROC of {name}"))?;
     let unwelded = symmetric.subset(|i| !symmetric.welded()[i]);
@@ -272,10 +224,10 @@ fn run_method(
         roc,
         roc_unwelded,
         retrieval,
-        describe_seconds,
-        compare_seconds,
-        resumed_pairs,
-        non_converged,
+        describe_seconds: computed.describe_seconds,
+        compare_seconds: computed.compare_seconds,
+        pairs: computed.pairs,
+        non_converged: computed.non_converged,
         compare_key: method.compare_key(),
     })
 }
@@ -434,7 +386,7 @@ fn manifest(
             "name": r.name,
             "parameters": r.compare_key,
             "non_converged": r.non_converged,
-            "resumed_pairs": r.resumed_pairs,
+            "pairs": r.pairs,
             "eer": r.roc.eer,
             "auc": r.roc.auc,
         })).collect::<Vec<_>>(),

@@ -1,10 +1,11 @@
-//! Files on disk: content hashes, atomic writes, and the per-shape cache.
+//! Files on disk: content hashes, atomic writes, and the cache.
 //!
 //! Every write goes to a temporary file beside the target and is renamed into place, so a run
 //! that is killed leaves either the old file or the new one, never half of one.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 use anyhow::{Context, Result};
 use sha2::{Digest, Sha256};
@@ -59,49 +60,89 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result.with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// A folder of cached per-shape results, keyed by a hash of everything they depend on.
+/// A folder of cached results, keyed by a hash of everything they depend on.
+///
+/// Each entry is `TISIM-CACHE-1`, the payload's length (8 bytes, little-endian), the payload's
+/// SHA-256 (32 bytes), then the payload. A read checks all three; an entry that fails (torn,
+/// emptied, bit-flipped, or in an older layout) or whose payload does not decode is reported,
+/// counted, and treated as missing, so the caller recomputes and overwrites it.
 #[derive(Debug, Clone)]
 pub struct Cache {
     root: PathBuf,
+    damaged: Arc<Mutex<Vec<String>>>,
 }
+
+const MAGIC: &[u8; 13] = b"TISIM-CACHE-1";
+const HEADER: usize = MAGIC.len() + 8 + 32;
 
 impl Cache {
     /// A cache under `root`.
     pub fn new(root: PathBuf) -> Self {
-        Self { root }
+        Self {
+            root,
+            damaged: Arc::default(),
+        }
     }
 
     fn path(&self, kind: &str, key: &str) -> PathBuf {
         self.root.join(kind).join(format!("{key}.bin"))
     }
 
-    /// The cached bytes for `key`, if any.
-    pub fn get(&self, kind: &str, key: &str) -> Option<Vec<u8>> {
-        std::fs::read(self.path(kind, key)).ok()
+    /// The entry for `key` decoded by `decode`, if there is a sound one.
+    pub fn get<T>(
+        &self,
+        kind: &str,
+        key: &str,
+        decode: impl FnOnce(&[u8]) -> Option<T>,
+    ) -> Option<T> {
+        let bytes = std::fs::read(self.path(kind, key)).ok()?;
+        let problem = match check_entry(&bytes) {
+            Ok(payload) => match decode(payload) {
+                Some(value) => return Some(value),
+                None => "its payload does not decode",
+            },
+            Err(problem) => problem,
+        };
+        let message = format!("cache entry {kind}/{key} is damaged ({problem}); recomputing it");
+        eprintln!("warning: {message}");
+        self.damaged.lock().expect("not poisoned").push(message);
+        None
     }
 
-    /// Stores bytes for `key`.
-    pub fn put(&self, kind: &str, key: &str, bytes: &[u8]) -> Result<()> {
-        write_atomic(&self.path(kind, key), bytes)
+    /// Stores `payload` for `key`.
+    pub fn put(&self, kind: &str, key: &str, payload: &[u8]) -> Result<()> {
+        let mut bytes = Vec::with_capacity(HEADER + payload.len());
+        bytes.extend_from_slice(MAGIC);
+        bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(&Sha256::digest(payload));
+        bytes.extend_from_slice(payload);
+        write_atomic(&self.path(kind, key), &bytes)
+    }
+
+    /// The damaged entries met so far (each recomputed), as messages.
+    pub fn damaged(&self) -> Vec<String> {
+        self.damaged.lock().expect("not poisoned").clone()
     }
 }
 
-/// Little-endian f64s to bytes.
-pub fn f64s_to_bytes(values: &[f64]) -> Vec<u8> {
-    values.iter().flat_map(|v| v.to_le_bytes()).collect()
-}
-
-/// Bytes to little-endian f64s (`None` if the length is not a multiple of 8).
-pub fn bytes_to_f64s(bytes: &[u8]) -> Option<Vec<f64>> {
-    if !bytes.len().is_multiple_of(8) {
-        return None;
+/// The payload of a cache entry, or what is wrong with it.
+fn check_entry(bytes: &[u8]) -> std::result::Result<&[u8], &'static str> {
+    if bytes.len() < HEADER || &bytes[..MAGIC.len()] != MAGIC {
+        return Err("no tisim cache header");
     }
-    Some(
-        bytes
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect(),
-    )
+    let len = u64::from_le_bytes(
+        bytes[MAGIC.len()..MAGIC.len() + 8]
+            .try_into()
+            .expect("8 bytes"),
+    );
+    let payload = &bytes[HEADER..];
+    if payload.len() as u64 != len {
+        return Err("wrong length");
+    }
+    if Sha256::digest(payload).as_slice() != &bytes[MAGIC.len() + 8..HEADER] {
+        return Err("checksum mismatch");
+    }
+    Ok(payload)
 }
 
 /// A mesh and a note (the repairs made when it was read) as bytes, for the cache.

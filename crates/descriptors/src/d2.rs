@@ -73,7 +73,8 @@ pub struct D2Descriptor {
 }
 
 impl D2Params {
-    fn check(&self) -> Result<(), D2Error> {
+    /// Checks the parameters: at least 2 points, 1 pair and 1 bin, a positive finite range.
+    pub fn check(&self) -> Result<(), D2Error> {
         let bad = |name, value: usize, expected| {
             Err(D2Error::BadParameter {
                 name,

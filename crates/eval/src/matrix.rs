@@ -1,5 +1,7 @@
 //! Distance matrices with their labels.
 
+use ndarray::Array2;
+
 use crate::error::EvalError;
 
 /// How an asymmetric distance `d(i, j) != d(j, i)` is made symmetric.
@@ -14,14 +16,14 @@ pub enum Symmetrization {
     Min,
 }
 
-/// An `n × n` matrix of distances between named shapes, row-major, with each shape's class and
-/// whether it is a welded variant. A welded variant belongs to its original's class.
+/// An `n × n` matrix of distances between named shapes (row `i`, column `j`: from shape `i` to
+/// shape `j`), with each shape's class and whether it is a welded variant. A welded variant belongs to its original's class.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DistanceMatrix {
     names: Vec<String>,
     classes: Vec<String>,
     welded: Vec<bool>,
-    values: Vec<f64>,
+    values: Array2<f64>,
 }
 
 impl DistanceMatrix {
@@ -30,7 +32,7 @@ impl DistanceMatrix {
         names: Vec<String>,
         classes: Vec<String>,
         welded: Vec<bool>,
-        values: Vec<f64>,
+        values: Array2<f64>,
     ) -> Result<Self, EvalError> {
         let n = names.len();
         for (what, found) in [("classes", classes.len()), ("welded flags", welded.len())] {
@@ -42,18 +44,26 @@ impl DistanceMatrix {
                 });
             }
         }
-        if values.len() != n * n {
-            return Err(EvalError::SizeMismatch {
-                what: "distance values",
-                expected: n * n,
-                found: values.len(),
-            });
+        for (what, found) in [
+            ("distance matrix rows", values.nrows()),
+            ("distance matrix columns", values.ncols()),
+        ] {
+            if found != n {
+                return Err(EvalError::SizeMismatch {
+                    what,
+                    expected: n,
+                    found,
+                });
+            }
         }
-        if let Some(k) = values.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+        if let Some(((i, j), &value)) = values
+            .indexed_iter()
+            .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+        {
             return Err(EvalError::BadDistance {
-                row: names[k / n].clone(),
-                column: names[k % n].clone(),
-                value: values[k],
+                row: names[i].clone(),
+                column: names[j].clone(),
+                value,
             });
         }
         Ok(Self {
@@ -76,11 +86,11 @@ impl DistanceMatrix {
 
     /// The distance from shape `i` to shape `j`.
     pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.values[i * self.len() + j]
+        self.values[[i, j]]
     }
 
-    /// All values, row-major.
-    pub fn values(&self) -> &[f64] {
+    /// All values.
+    pub fn values(&self) -> &Array2<f64> {
         &self.values
     }
 
@@ -128,8 +138,8 @@ impl DistanceMatrix {
                     Symmetrization::Mean => 0.5 * (a + b),
                     Symmetrization::Min => a.min(b),
                 };
-                values[i * n + j] = v;
-                values[j * n + i] = v;
+                values[[i, j]] = v;
+                values[[j, i]] = v;
             }
         }
         DistanceMatrix {
@@ -146,11 +156,9 @@ impl DistanceMatrix {
             names: pick(&self.names),
             classes: pick(&self.classes),
             welded: rows.iter().map(|&i| self.welded[i]).collect(),
-            values: rows
-                .iter()
-                .flat_map(|&i| rows.iter().map(move |&j| (i, j)))
-                .map(|(i, j)| self.get(i, j))
-                .collect(),
+            values: Array2::from_shape_fn((rows.len(), rows.len()), |(i, j)| {
+                self.get(rows[i], rows[j])
+            }),
         }
     }
 }

@@ -2,16 +2,17 @@
 
 use eval::{DistanceMatrix, Symmetrization, classical_mds, retrieval_scores, roc_curve};
 use mesh::SplitMix64;
+use ndarray::{Array2, array};
 
 /// A matrix from its upper triangle (row by row), symmetric, with the given classes.
 fn matrix(classes: &[&str], upper: &[f64]) -> DistanceMatrix {
     let n = classes.len();
-    let mut values = vec![0.0; n * n];
+    let mut values = Array2::zeros((n, n));
     let mut k = 0;
     for i in 0..n {
         for j in i + 1..n {
-            values[i * n + j] = upper[k];
-            values[j * n + i] = upper[k];
+            values[[i, j]] = upper[k];
+            values[[j, i]] = upper[k];
             k += 1;
         }
     }
@@ -112,7 +113,28 @@ fn auc_matches_pair_counting_and_eer_is_on_the_curve() {
                 .windows(2)
                 .all(|w| w[1].far >= w[0].far && w[1].frr <= w[0].frr)
         );
-        assert!((0.0..=1.0).contains(&roc.eer));
+        // The point (EER, EER) lies on a segment of the polyline: on the segment from a
+        // point with FAR < FRR to the next, at the parameter where the two rates meet.
+        let on_curve = roc.points.windows(2).any(|w| {
+            let (a, b) = (w[0], w[1]);
+            let (gap_a, gap_b) = (a.frr - a.far, b.frr - b.far);
+            if !(gap_a > 0.0 && gap_b <= 0.0) {
+                return false;
+            }
+            let s = gap_a / (gap_a - gap_b);
+            let far = a.far + s * (b.far - a.far);
+            let frr = a.frr + s * (b.frr - a.frr);
+            (far - roc.eer).abs() < 1e-12 && (frr - roc.eer).abs() < 1e-12
+        });
+        assert!(on_curve, "EER {} is not where FAR = FRR", roc.eer);
+        // And no threshold does better on both rates at once.
+        assert!(
+            roc.points
+                .iter()
+                .all(|p| p.far.max(p.frr) >= roc.eer - 1e-12),
+            "a point has both rates below the EER {}",
+            roc.eer
+        );
     }
 }
 
@@ -154,7 +176,7 @@ fn symmetrization_policies() {
         vec!["x".into(), "y".into()],
         vec!["a".into(), "b".into()],
         vec![false, true],
-        vec![0.0, 1.0, 3.0, 0.0],
+        array![[0.0, 1.0], [3.0, 0.0]],
     )
     .unwrap();
     assert_eq!(m.asymmetry(), 2.0);
@@ -166,11 +188,20 @@ fn symmetrization_policies() {
             vec!["x".into()],
             vec!["a".into()],
             vec![false],
-            vec![f64::NAN]
+            array![[f64::NAN]]
         )
         .is_err()
     );
-    assert!(DistanceMatrix::new(vec!["x".into()], vec![], vec![false], vec![0.0]).is_err());
+    assert!(DistanceMatrix::new(vec!["x".into()], vec![], vec![false], array![[0.0]]).is_err());
+    assert!(
+        DistanceMatrix::new(
+            vec!["x".into()],
+            vec!["a".into()],
+            vec![false],
+            Array2::zeros((1, 2))
+        )
+        .is_err()
+    );
 }
 
 #[test]
@@ -188,9 +219,7 @@ fn mds_reproduces_a_euclidean_point_set() {
             .sum::<f64>()
             .sqrt()
     };
-    let values = (0..n * n)
-        .map(|k| dist(&points[k / n], &points[k % n]))
-        .collect();
+    let values = Array2::from_shape_fn((n, n), |(i, j)| dist(&points[i], &points[j]));
     let m = DistanceMatrix::new(
         (0..n).map(|i| i.to_string()).collect(),
         vec!["a".into(); n],

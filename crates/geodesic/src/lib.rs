@@ -7,7 +7,9 @@
 //! - [`EdgeGraph`]: the mesh's edges with their Euclidean lengths.
 //! - [`Dijkstra`]: exact shortest paths on the edge graph (which overestimate surface geodesics
 //!   by a few percent: paths must follow edges).
-//! - [`farthest_point_sampling`]: Hochbaum–Shmoys / Gonzalez sampling, an r-covering.
+//! - [`farthest_point_sampling`]: Hochbaum–Shmoys / Gonzalez sampling, an r-covering;
+//!   [`FarthestPointParams`]: that sampling as the methods use it (count, solver, first sample,
+//!   cache identity).
 
 mod collapse;
 mod dijkstra;
@@ -18,6 +20,7 @@ mod heap;
 mod matrix;
 mod method;
 mod sample_mesh;
+mod sampling;
 mod solver;
 
 pub use dijkstra::{Dijkstra, ShortestPathTree};
@@ -27,4 +30,5 @@ pub use graph::EdgeGraph;
 pub use matrix::{SampleDistances, sample_distance_matrix};
 pub use method::GeodesicMethod;
 pub use sample_mesh::{Connectivity, SampleMesh, SampleTopology};
+pub use sampling::FarthestPointParams;
 pub use solver::{DistanceSolver, Stop};

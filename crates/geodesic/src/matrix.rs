@@ -1,5 +1,6 @@
 //! Sample-to-sample geodesic distance matrices, one distance field per sample, in parallel.
 
+use ndarray::{Array2, ArrayView1};
 use rayon::prelude::*;
 
 use crate::solver::{DistanceSolver, Stop};
@@ -7,11 +8,9 @@ use crate::solver::{DistanceSolver, Stop};
 /// A symmetric matrix of geodesic distances between samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampleDistances {
-    /// Number of samples.
-    pub n: usize,
-    /// Row-major `n × n` distances (mesh units): symmetric, zero on the diagonal, infinite
-    /// between samples on different components.
-    pub values: Vec<f64>,
+    /// `n_samples × n_samples` distances (mesh units): symmetric, zero on the diagonal,
+    /// infinite between samples on different components.
+    pub values: Array2<f64>,
     /// The largest `|d(i, j) - d(j, i)| / max(d(i, j), d(j, i))` of the raw fields before
     /// symmetrisation: zero for Dijkstra, small for fast marching, whose fields are not
     /// exactly symmetric.
@@ -19,14 +18,19 @@ pub struct SampleDistances {
 }
 
 impl SampleDistances {
+    /// Number of samples.
+    pub fn n_samples(&self) -> usize {
+        self.values.nrows()
+    }
+
     /// The distance between samples `i` and `j`.
     pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.values[i * self.n + j]
+        self.values[[i, j]]
     }
 
     /// Row `i`: the distances from sample `i` to every sample.
-    pub fn row(&self, i: usize) -> &[f64] {
-        &self.values[i * self.n..(i + 1) * self.n]
+    pub fn row(&self, i: usize) -> ArrayView1<'_, f64> {
+        self.values.row(i)
     }
 }
 
@@ -46,7 +50,7 @@ pub fn sample_distance_matrix(solver: &dyn DistanceSolver, samples: &[usize]) ->
             samples.iter().map(|&t| field[t]).collect()
         })
         .collect();
-    let mut values = vec![0.0; n * n];
+    let mut values = Array2::zeros((n, n));
     let mut max_relative_asymmetry = 0.0f64;
     for i in 0..n {
         for j in i + 1..n {
@@ -60,12 +64,11 @@ pub fn sample_distance_matrix(solver: &dyn DistanceSolver, samples: &[usize]) ->
             } else {
                 f64::INFINITY
             };
-            values[i * n + j] = mean;
-            values[j * n + i] = mean;
+            values[[i, j]] = mean;
+            values[[j, i]] = mean;
         }
     }
     SampleDistances {
-        n,
         values,
         max_relative_asymmetry,
     }

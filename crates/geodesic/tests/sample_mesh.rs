@@ -154,7 +154,7 @@ fn sample_distance_matrices_are_symmetric_rows_of_distance_fields() {
         (&dijkstra as &dyn DistanceSolver, 1e-12),
     ] {
         let matrix = sample_distance_matrix(solver, &samples);
-        assert_eq!(matrix.n, 50);
+        assert_eq!(matrix.n_samples(), 50);
         assert!(
             matrix.max_relative_asymmetry <= tolerance,
             "{}",

@@ -45,7 +45,9 @@ impl Default for IcpParams {
             tolerance: 1e-5,
             principal_axes: true,
             extra_rotations: 0,
-            trim: 0.0,
+            // A tenth of the correspondences ignored: after bending, parts of one shape have
+            // no counterpart near them on the other, and fitting them pulls the whole.
+            trim: 0.1,
             seed: 0,
             screen_iterations: 8,
         }
@@ -92,7 +94,8 @@ pub struct Alignment {
 }
 
 impl IcpParams {
-    fn check(&self) -> Result<(), IcpError> {
+    /// Checks the parameters: tolerance >= 0, trim in [0, 1), at least one iteration.
+    pub fn check(&self) -> Result<(), IcpError> {
         if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
             return Err(IcpError::BadParameter {
                 name: "tolerance",

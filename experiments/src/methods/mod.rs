@@ -1,0 +1,530 @@
+//! The methods the runner knows, one module each, in two phases: describe every shape once
+//! (cached on disk), then compare descriptions pairwise into per-pair records (checkpointed while
+//! they run, cached when done).
+//!
+//! A method module owns its TOML keys (a `Keys` struct, so serde names a bad key), their checks
+//! and error messages, the conversion to its library's parameter struct (defaults from the
+//! library's `Params::default()`), its cache keys and the encoding of its descriptions and
+//! records; it implements [`Method`] and registers a parser in [`registry`]. Everything else (the
+//! cache, checkpoints, dependency order, outputs) is the runner's, through [`Configured`].
+
+mod d2;
+#[cfg(test)]
+mod echo;
+mod icp;
+mod sampling;
+mod shape_dna;
+
+use std::any::Any;
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow, bail};
+use ndarray::Array2;
+use rayon::prelude::*;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::codec::{Decoder, Encoder};
+use crate::config::MethodConfig;
+use crate::dataset::Shape;
+use crate::pairwise::{PairRecords, Record, pairwise};
+use crate::progress::Progress;
+use crate::store::{Cache, sha256_hex};
+
+/// A method as its module implements it: typed descriptions and records.
+pub trait Method: Send + Sync + 'static {
+    /// What `describe` makes of one shape.
+    type Description: Send + Sync;
+    /// What `compare` keeps of one pair.
+    type Record: Record;
+
+    /// The label in outputs (the config's `name`).
+    fn name(&self) -> &str;
+    /// The config's `kind`.
+    fn kind(&self) -> &'static str;
+    /// Every parameter key with its value, defaults written out (for the resolved config).
+    fn resolved(&self) -> toml::Table;
+    /// The cache folder of its descriptions.
+    fn cache_kind(&self) -> &'static str;
+    /// Everything a description depends on besides the shape, as text (part of its cache key).
+    fn describe_key(&self) -> String;
+    /// Everything a comparison depends on besides the two descriptions and the needed methods'
+    /// records, as text (part of the key of the pair records).
+    fn compare_key(&self) -> String;
+    /// Whether d(i, j) = d(j, i) by construction (then only i < j is computed).
+    fn is_symmetric(&self) -> bool;
+    /// How the directed matrix is made symmetric.
+    fn symmetrization(&self) -> eval::Symmetrization;
+    /// Other methods of the config whose records this one reads.
+    fn needs(&self) -> Vec<Need> {
+        Vec::new()
+    }
+    /// Describes one shape (the runner caches the result).
+    fn describe(&self, shape: &Shape, cache: &Cache) -> Result<Self::Description>;
+    /// A description's bytes.
+    fn encode_description(&self, description: &Self::Description, out: &mut Encoder);
+    /// Reads a description; `None` for bytes that are not one.
+    fn decode_description(&self, input: &mut Decoder) -> Option<Self::Description>;
+    /// Compares shape `pair.0` (the probe) with shape `pair.1` (the model).
+    fn compare(
+        &self,
+        a: &Self::Description,
+        b: &Self::Description,
+        pair: (usize, usize),
+        inputs: &Inputs,
+    ) -> Result<Self::Record>;
+}
+
+/// A method's dependency on another method of the same config.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Need {
+    /// The key that names it (for example `init`).
+    pub key: &'static str,
+    /// The other method's name.
+    pub method: String,
+    /// The kinds whose records this method can read.
+    pub kinds: &'static [&'static str],
+}
+
+/// The records of the methods a method needs, by name.
+#[derive(Default)]
+pub struct Inputs {
+    done: HashMap<String, Finished>,
+}
+
+/// What later methods see of a finished one.
+#[derive(Clone)]
+struct Finished {
+    run_key: String,
+    // Read by methods that build on others (the joint distance on ICP or GMDS; until they land,
+    // by the tests' `echo` method only).
+    #[cfg_attr(not(test), allow(dead_code))]
+    records: Arc<dyn Any + Send + Sync>,
+}
+
+impl Inputs {
+    /// The records of the method called `name`, as the type its module keeps.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub fn records<R: Record>(&self, name: &str) -> Result<&PairRecords<R>> {
+        let finished = self
+            .done
+            .get(name)
+            .ok_or_else(|| anyhow!("method '{name}' has not run"))?;
+        finished
+            .records
+            .downcast_ref::<PairRecords<R>>()
+            .ok_or_else(|| anyhow!("method '{name}' keeps records of another type"))
+    }
+
+    fn add(&mut self, name: &str, computed: &Computed) {
+        self.done.insert(
+            name.to_string(),
+            Finished {
+                run_key: computed.run_key.clone(),
+                records: computed.records.clone(),
+            },
+        );
+    }
+}
+
+/// Where a method runs.
+pub struct RunContext<'a> {
+    /// The shapes, in matrix order.
+    pub shapes: &'a [Shape],
+    /// The cache.
+    pub cache: &'a Cache,
+    /// The results folder (`partial/` checkpoints go there).
+    pub out: &'a Path,
+    /// The progress display.
+    pub progress: &'a Progress,
+}
+
+/// How a method's pairs were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct PairCounts {
+    /// Pairs the method compares.
+    pub total: usize,
+    /// Computed by this run.
+    pub computed: usize,
+    /// Read back from the checkpoint of an interrupted run.
+    pub resumed: usize,
+    /// Taken from the cache of a finished run.
+    pub from_cache: usize,
+}
+
+/// A method's finished work.
+pub struct Computed {
+    /// d(i, j) from shape i to shape j, zero on the diagonal.
+    pub directed: Array2<f64>,
+    /// The per-pair records (`PairRecords` of the method's record type).
+    records: Arc<dyn Any + Send + Sync>,
+    /// The key of the records: the method's compare key, the shapes and the needed methods'
+    /// keys.
+    pub run_key: String,
+    /// Seconds spent describing shapes.
+    pub describe_seconds: f64,
+    /// Seconds spent comparing pairs.
+    pub compare_seconds: f64,
+    /// How the pairs were obtained.
+    pub pairs: PairCounts,
+    /// Pairs whose solver did not converge.
+    pub non_converged: usize,
+}
+
+/// A configured method, as the runner drives it.
+pub trait Configured: Send + Sync {
+    /// The label in outputs.
+    fn name(&self) -> &str;
+    /// The config's `kind`.
+    fn kind(&self) -> &'static str;
+    /// The parameters with defaults written out.
+    fn resolved(&self) -> toml::Table;
+    /// Everything the comparisons depend on, as text (in the manifest).
+    fn compare_key(&self) -> String;
+    /// Whether only i < j is computed.
+    fn is_symmetric(&self) -> bool;
+    /// How the directed matrix is made symmetric.
+    fn symmetrization(&self) -> eval::Symmetrization;
+    /// The methods it needs.
+    fn needs(&self) -> Vec<Need>;
+    /// Describes every shape and compares every pair.
+    fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed>;
+}
+
+impl<M: Method> Configured for M {
+    fn name(&self) -> &str {
+        Method::name(self)
+    }
+    fn kind(&self) -> &'static str {
+        Method::kind(self)
+    }
+    fn resolved(&self) -> toml::Table {
+        Method::resolved(self)
+    }
+    fn compare_key(&self) -> String {
+        format!("{} {}", self.describe_key(), Method::compare_key(self))
+    }
+    fn is_symmetric(&self) -> bool {
+        Method::is_symmetric(self)
+    }
+    fn symmetrization(&self) -> eval::Symmetrization {
+        Method::symmetrization(self)
+    }
+    fn needs(&self) -> Vec<Need> {
+        Method::needs(self)
+    }
+    fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed> {
+        compute(self, context, inputs)
+    }
+}
+
+/// The description of every shape, from the cache where it is there.
+fn describe_all<M: Method>(method: &M, context: &RunContext) -> Result<Vec<M::Description>> {
+    let stage = context
+        .progress
+        .stage(&format!("{} describe", method.name()), context.shapes.len());
+    let descriptions = context
+        .shapes
+        .par_iter()
+        .map(|shape| {
+            let key = sha256_hex(format!("{}|{}", shape.hash, method.describe_key()).as_bytes());
+            let cached = context.cache.get(method.cache_kind(), &key, |bytes| {
+                let mut input = Decoder::new(bytes);
+                let description = method.decode_description(&mut input)?;
+                input.finish(description)
+            });
+            let description = match cached {
+                Some(description) => description,
+                None => {
+                    let description = method
+                        .describe(shape, context.cache)
+                        .with_context(|| format!("{}: {}", method.name(), shape.name))?;
+                    let mut out = Encoder::new();
+                    method.encode_description(&description, &mut out);
+                    context
+                        .cache
+                        .put(method.cache_kind(), &key, &out.finish())?;
+                    description
+                }
+            };
+            stage.inc(1);
+            Ok(description)
+        })
+        .collect::<Result<Vec<_>>>();
+    stage.finish();
+    descriptions
+}
+
+fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Result<Computed> {
+    let name = method.name();
+    let started = Instant::now();
+    let descriptions = describe_all(method, context)?;
+    let describe_seconds = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let shapes = context.shapes;
+    let n = shapes.len();
+    let symmetric = method.is_symmetric();
+    let mut key = format!("{}|", Configured::compare_key(method));
+    for shape in shapes {
+        key.push_str(&shape.hash);
+        key.push(',');
+    }
+    for need in method.needs() {
+        let finished = inputs
+            .done
+            .get(&need.method)
+            .ok_or_else(|| anyhow!("{name} needs '{}', which has not run", need.method))?;
+        key.push_str(&format!("|{}={}", need.key, finished.run_key));
+    }
+    let run_key = sha256_hex(key.as_bytes());
+    let total = PairRecords::<M::Record>::pairs(n, symmetric).len();
+    let cached = context.cache.get("pairs", &run_key, |bytes| {
+        PairRecords::<M::Record>::decode(bytes, n, symmetric)
+    });
+    let (records, pairs) = match cached {
+        Some(records) => (
+            records,
+            PairCounts {
+                total,
+                from_cache: total,
+                ..PairCounts::default()
+            },
+        ),
+        None => {
+            let checkpoint = context.out.join("partial").join(format!("{name}.pairs"));
+            let stage = context.progress.stage(&format!("{name} compare"), total);
+            let run = pairwise(n, symmetric, &checkpoint, &run_key, &stage, |i, j| {
+                method
+                    .compare(&descriptions[i], &descriptions[j], (i, j), inputs)
+                    .with_context(|| {
+                        format!("{name}: {} against {}", shapes[i].name, shapes[j].name)
+                    })
+            })?;
+            context
+                .cache
+                .put("pairs", &run_key, &run.records.encode())?;
+            let _ = std::fs::remove_file(&checkpoint);
+            let _ = std::fs::remove_dir(context.out.join("partial"));
+            (
+                run.records,
+                PairCounts {
+                    total,
+                    computed: run.computed,
+                    resumed: run.resumed,
+                    from_cache: 0,
+                },
+            )
+        }
+    };
+    Ok(Computed {
+        directed: records.directed_matrix(),
+        non_converged: records.non_converged(),
+        records: Arc::new(records),
+        run_key,
+        describe_seconds,
+        compare_seconds: started.elapsed().as_secs_f64(),
+        pairs,
+    })
+}
+
+/// A method kind the runner can build from a config entry.
+pub struct Registration {
+    /// The config's `kind`.
+    pub kind: &'static str,
+    /// Builds the method from its entry's keys (everything but `kind` and `name`).
+    pub parse: fn(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured>>,
+}
+
+/// Every method kind. A new method is a module beside these and one line here.
+pub fn registry() -> Vec<Registration> {
+    vec![
+        d2::REGISTRATION,
+        icp::REGISTRATION,
+        shape_dna::REGISTRATION,
+        #[cfg(test)]
+        echo::REGISTRATION,
+    ]
+}
+
+/// The config's methods, checked (keys, values, names, needs), and the order they run in.
+pub struct Plan {
+    /// The methods, in config order.
+    pub methods: Vec<Box<dyn Configured>>,
+    /// Indices into `methods`: each method after those it needs, otherwise in config order.
+    pub order: Vec<usize>,
+}
+
+/// Builds and checks every method of a config.
+pub fn build(configs: &[MethodConfig], seed: u64) -> Result<Plan> {
+    let registry = registry();
+    let mut methods = Vec::with_capacity(configs.len());
+    for (k, config) in configs.iter().enumerate() {
+        let name = config.name();
+        let registration = registry
+            .iter()
+            .find(|r| r.kind == config.kind)
+            .ok_or_else(|| {
+                let kinds: Vec<&str> = registry.iter().map(|r| r.kind).collect();
+                anyhow!(
+                    "methods[{k}]: unknown kind '{}' (tisim has {})",
+                    config.kind,
+                    kinds.join(", ")
+                )
+            })?;
+        let method = (registration.parse)(&name, &config.keys, seed)
+            .with_context(|| format!("methods[{k}] ('{name}')"))?;
+        methods.push(method);
+    }
+    let mut names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+    names.sort_unstable();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        bail!(
+            "methods: two methods are named '{}'; give one a `name`",
+            w[0]
+        );
+    }
+    let index: HashMap<&str, usize> = methods
+        .iter()
+        .enumerate()
+        .map(|(k, m)| (m.name(), k))
+        .collect();
+    let mut needs: Vec<Vec<usize>> = Vec::with_capacity(methods.len());
+    for (k, method) in methods.iter().enumerate() {
+        let mut mine = Vec::new();
+        for need in method.needs() {
+            let Some(&other) = index.get(need.method.as_str()) else {
+                bail!(
+                    "methods[{k}] ('{}'): {} = \"{}\" names no method of this config (it has {})",
+                    method.name(),
+                    need.key,
+                    need.method,
+                    methods
+                        .iter()
+                        .map(|m| m.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            };
+            if !need.kinds.contains(&methods[other].kind()) {
+                bail!(
+                    "methods[{k}] ('{}'): {} = \"{}\" is a {} method; it must be one of kind {}",
+                    method.name(),
+                    need.key,
+                    need.method,
+                    methods[other].kind(),
+                    need.kinds.join(", ")
+                );
+            }
+            mine.push(other);
+        }
+        needs.push(mine);
+    }
+    let order = dependency_order(&needs).map_err(|cycle| {
+        let names: Vec<&str> = cycle.iter().map(|&k| methods[k].name()).collect();
+        anyhow!(
+            "methods: a cycle of needs ({}): each needs the next",
+            names.join(" -> ")
+        )
+    })?;
+    Ok(Plan { methods, order })
+}
+
+/// The order in which items run when item `k` needs the items `needs[k]`: at each step the
+/// first item (by index) whose needs have run. A cycle is an error listing it.
+fn dependency_order(needs: &[Vec<usize>]) -> std::result::Result<Vec<usize>, Vec<usize>> {
+    let n = needs.len();
+    let mut done = vec![false; n];
+    let mut order = Vec::with_capacity(n);
+    while order.len() < n {
+        let Some(next) = (0..n).find(|&k| !done[k] && needs[k].iter().all(|&d| done[d])) else {
+            // Every item left waits on another item left: follow the needs to a cycle.
+            let mut path = vec![(0..n).find(|&k| !done[k]).expect("one is left")];
+            loop {
+                let last = *path.last().expect("not empty");
+                let next = *needs[last]
+                    .iter()
+                    .find(|&&d| !done[d])
+                    .expect("it waits on one");
+                if let Some(start) = path.iter().position(|&k| k == next) {
+                    let mut cycle = path[start..].to_vec();
+                    cycle.push(next);
+                    return Err(cycle);
+                }
+                path.push(next);
+            }
+        };
+        done[next] = true;
+        order.push(next);
+    }
+    Ok(order)
+}
+
+/// A method's keys as its `Keys` struct. Keys that were renamed are errors naming the new key
+/// (so an old config fails loudly rather than silently changing meaning); serde names unknown
+/// keys and bad values.
+fn parse_keys<T: DeserializeOwned>(keys: &toml::Table, renamed: &[(&str, &str)]) -> Result<T> {
+    for (old, new) in renamed {
+        if keys.contains_key(*old) {
+            bail!("`{old}` is no longer a key: {new}");
+        }
+    }
+    toml::Value::Table(keys.clone())
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow!("{}", e.to_string().trim().replace('\n', " ")))
+}
+
+/// A `Keys` struct back as a table.
+fn keys_table<T: Serialize>(keys: &T) -> toml::Table {
+    toml::Table::try_from(keys).expect("method keys serialise to a table")
+}
+
+/// Runs every method of the plan in its order; each one's outcome, in config order.
+pub fn run_all(plan: &Plan, context: &RunContext) -> Vec<Result<Computed>> {
+    let mut inputs = Inputs::default();
+    let mut outcomes: Vec<Option<Result<Computed>>> = plan.methods.iter().map(|_| None).collect();
+    for &k in &plan.order {
+        let method = &plan.methods[k];
+        let missing: Vec<String> = method
+            .needs()
+            .into_iter()
+            .filter(|need| !inputs.done.contains_key(&need.method))
+            .map(|need| need.method)
+            .collect();
+        let outcome = if missing.is_empty() {
+            method.compute(context, &inputs)
+        } else {
+            Err(anyhow!("it needs {}, which failed", missing.join(", ")))
+        };
+        if let Ok(computed) = &outcome {
+            inputs.add(method.name(), computed);
+        }
+        outcomes[k] = Some(outcome);
+    }
+    outcomes
+        .into_iter()
+        .map(|o| o.expect("every method runs once"))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dependency_order;
+
+    #[test]
+    fn dependencies_run_first_and_cycles_are_named() {
+        assert_eq!(
+            dependency_order(&[vec![2], vec![], vec![1]]),
+            Ok(vec![1, 2, 0])
+        );
+        assert_eq!(dependency_order(&[vec![], vec![]]), Ok(vec![0, 1]));
+        assert_eq!(
+            dependency_order(&[vec![], vec![2], vec![3], vec![1]]),
+            Err(vec![1, 2, 3, 1])
+        );
+        assert_eq!(dependency_order(&[vec![0]]), Err(vec![0, 0]));
+    }
+}

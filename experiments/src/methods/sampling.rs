@@ -1,0 +1,169 @@
+//! The sampling keys every method shares: `sampling` (the rule), `n_samples` (how many points)
+//! and `geodesic` (the solver of farthest-point rules), and the per-shape farthest-point samples,
+//! cached once for every method that asks for the same ones.
+
+use anyhow::{Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::codec::{Decoder, Encoder};
+use crate::config::GeodesicConfig;
+use crate::dataset::Shape;
+use crate::store::{Cache, sha256_hex};
+
+/// How a method takes its points from a surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SamplingRule {
+    /// Points drawn at random, uniformly by area.
+    Area,
+    /// Farthest-point samples by geodesic distance (the paper's "uniform subsampling based on
+    /// farthest point sampling", section 5.3).
+    FarthestPoint,
+    /// The full-resolution mesh itself.
+    FullMesh,
+    /// The sample mesh of farthest-point samples (their Voronoi dual with triangles).
+    SampleMesh,
+}
+
+impl SamplingRule {
+    fn name(self) -> &'static str {
+        match self {
+            SamplingRule::Area => "area",
+            SamplingRule::FarthestPoint => "farthest-point",
+            SamplingRule::FullMesh => "full-mesh",
+            SamplingRule::SampleMesh => "sample-mesh",
+        }
+    }
+}
+
+/// A resolved sampling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampling {
+    /// `n_samples` points drawn uniformly by area.
+    Area(usize),
+    /// Farthest-point samples.
+    FarthestPoint(geodesic::FarthestPointParams),
+    /// The full mesh.
+    FullMesh,
+    /// The sample mesh of farthest-point samples.
+    SampleMesh(geodesic::FarthestPointParams),
+}
+
+/// The three keys as a config gives them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SamplingKeys {
+    /// `sampling`.
+    pub rule: Option<SamplingRule>,
+    /// `n_samples`.
+    pub n_samples: Option<usize>,
+    /// `geodesic`.
+    pub geodesic: Option<GeodesicConfig>,
+}
+
+impl Sampling {
+    /// The sampling the keys ask for. `allowed` are the rules the method takes (the first is
+    /// the default); `default_n` is the method's default count (`None`: the key is required).
+    pub fn from_keys(
+        keys: SamplingKeys,
+        allowed: &[SamplingRule],
+        default_n: Option<usize>,
+    ) -> Result<Self> {
+        let rule = keys.rule.unwrap_or(allowed[0]);
+        if !allowed.contains(&rule) {
+            let names: Vec<String> = allowed
+                .iter()
+                .map(|r| format!("\"{}\"", r.name()))
+                .collect();
+            bail!(
+                "sampling = \"{}\": this method takes {}",
+                rule.name(),
+                names.join(" or ")
+            );
+        }
+        let uses_geodesics = matches!(rule, SamplingRule::FarthestPoint | SamplingRule::SampleMesh);
+        if keys.geodesic.is_some() && !uses_geodesics {
+            bail!(
+                "geodesic applies only with sampling = \"farthest-point\" or \"sample-mesh\", not \"{}\"",
+                rule.name()
+            );
+        }
+        if rule == SamplingRule::FullMesh {
+            if keys.n_samples.is_some() {
+                bail!(
+                    "n_samples applies only with a sampling rule that samples, not \"full-mesh\""
+                );
+            }
+            return Ok(Sampling::FullMesh);
+        }
+        let Some(n_samples) = keys.n_samples.or(default_n) else {
+            bail!("sampling = \"{}\" needs n_samples", rule.name());
+        };
+        if n_samples < 2 {
+            bail!("n_samples = {n_samples}: at least 2 are needed");
+        }
+        let fps = geodesic::FarthestPointParams {
+            n_samples,
+            geodesic: keys.geodesic.unwrap_or_default().method(),
+            ..geodesic::FarthestPointParams::default()
+        };
+        Ok(match rule {
+            SamplingRule::Area => Sampling::Area(n_samples),
+            SamplingRule::FarthestPoint => Sampling::FarthestPoint(fps),
+            SamplingRule::SampleMesh => Sampling::SampleMesh(fps),
+            SamplingRule::FullMesh => unreachable!("handled above"),
+        })
+    }
+
+    /// The keys with every default written out.
+    pub fn keys(&self) -> SamplingKeys {
+        let geodesic =
+            |p: &geodesic::FarthestPointParams| Some(GeodesicConfig::from_method(p.geodesic));
+        match self {
+            Sampling::Area(n) => SamplingKeys {
+                rule: Some(SamplingRule::Area),
+                n_samples: Some(*n),
+                geodesic: None,
+            },
+            Sampling::FarthestPoint(p) => SamplingKeys {
+                rule: Some(SamplingRule::FarthestPoint),
+                n_samples: Some(p.n_samples),
+                geodesic: geodesic(p),
+            },
+            Sampling::FullMesh => SamplingKeys {
+                rule: Some(SamplingRule::FullMesh),
+                n_samples: None,
+                geodesic: None,
+            },
+            Sampling::SampleMesh(p) => SamplingKeys {
+                rule: Some(SamplingRule::SampleMesh),
+                n_samples: Some(p.n_samples),
+                geodesic: geodesic(p),
+            },
+        }
+    }
+}
+
+/// The farthest-point sample vertices of a shape, from the cache where they are there; shared by
+/// every method that asks for the same `params`.
+pub fn farthest_points(
+    shape: &Shape,
+    params: &geodesic::FarthestPointParams,
+    cache: &Cache,
+) -> Result<Vec<usize>> {
+    let key = sha256_hex(format!("{}|{}", shape.hash, params.cache_key()).as_bytes());
+    let n_vertices = shape.mesh.n_vertices();
+    let cached = cache.get("farthest-point", &key, |bytes| {
+        let mut input = Decoder::new(bytes);
+        let samples = input.usizes()?;
+        let sound = !samples.is_empty() && samples.iter().all(|&v| v < n_vertices);
+        input.finish(samples).filter(|_| sound)
+    });
+    if let Some(samples) = cached {
+        return Ok(samples);
+    }
+    let samples = params.sample(&shape.mesh).indices;
+    let mut out = Encoder::new();
+    out.usizes(&samples);
+    cache.put("farthest-point", &key, &out.finish())?;
+    Ok(samples)
+}
