@@ -7,6 +7,7 @@ use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::codec::{Decoder, Encoder};
 use crate::config::{
     ComponentsConfig, Config, DatasetKind, ScaleConfig, WeldingConfig, class_from_stem, glob_match,
 };
@@ -51,6 +52,40 @@ pub struct WeldRecord {
     pub geodesic_after: Vec<f64>,
     /// Welds asked for.
     pub requested: usize,
+}
+
+impl WeldRecord {
+    /// The record as bytes, for the cache (exact, infinite distances included: a weld may join
+    /// parts that were not connected before).
+    fn encode(&self) -> Vec<u8> {
+        let mut out = Encoder::new();
+        let ends: Vec<usize> = self.pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+        out.usizes(&ends)
+            .f64s(&self.gaps)
+            .f64s(&self.geodesic_before)
+            .f64s(&self.geodesic_after)
+            .usize(self.requested);
+        out.finish()
+    }
+
+    /// The inverse of [`WeldRecord::encode`].
+    fn decode(bytes: &[u8]) -> Option<Self> {
+        let mut input = Decoder::new(bytes);
+        let ends = input.usizes()?;
+        let record = WeldRecord {
+            pairs: ends.chunks_exact(2).map(|c| (c[0], c[1])).collect(),
+            gaps: input.f64s()?,
+            geodesic_before: input.f64s()?,
+            geodesic_after: input.f64s()?,
+            requested: input.usize()?,
+        };
+        let n = record.pairs.len();
+        let sound = ends.len() == 2 * n
+            && record.gaps.len() == n
+            && record.geodesic_before.len() == n
+            && record.geodesic_after.len() == n;
+        input.finish(record).filter(|_| sound)
+    }
 }
 
 /// A shape waiting to be loaded.
@@ -234,16 +269,14 @@ pub fn build(
 fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Result<Option<Shape>> {
     let params = welding.params();
     // The search and its measurements are cached; the welded mesh is rebuilt from the pairs.
-    let key = sha256_hex(format!("{}|{:?}|record v2", shape.hash, params).as_bytes());
+    let key = sha256_hex(format!("{}|{:?}|record v3", shape.hash, params).as_bytes());
     let n_vertices = shape.mesh.n_vertices();
     let record: WeldRecord = match cache.get("weld", &key, |bytes| {
-        serde_json::from_slice::<WeldRecord>(bytes)
-            .ok()
-            .filter(|r| {
-                r.pairs
-                    .iter()
-                    .all(|&(a, b)| a < n_vertices && b < n_vertices)
-            })
+        WeldRecord::decode(bytes).filter(|r| {
+            r.pairs
+                .iter()
+                .all(|&(a, b)| a < n_vertices && b < n_vertices)
+        })
     }) {
         Some(record) => record,
         None => {
@@ -256,7 +289,7 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
                 geodesic_after: report.pairs.iter().map(|p| p.geodesic_after).collect(),
                 requested: report.requested,
             };
-            cache.put("weld", &key, &serde_json::to_vec(&record)?)?;
+            cache.put("weld", &key, &record.encode())?;
             record
         }
     };

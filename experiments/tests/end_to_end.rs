@@ -1,6 +1,7 @@
 //! The `tisim` binary end to end: a tiny config on the generated data set writes a results
-//! folder whose summary is sound, a rerun reproduces it byte for byte (timings aside), and bad
-//! configs fail with messages that name the problem.
+//! folder whose summary is sound, a rerun takes everything from the cache and writes the same
+//! files, cold runs on one and two threads agree byte for byte, and bad configs fail with
+//! messages that name the problem.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -27,13 +28,13 @@ scale = "unit-area"
 max_gap = 0.1
 [[methods]]
 kind = "d2"
-n_points = 512
+n_samples = 512
 n_pairs = 20000
 [[methods]]
 kind = "d2"
 name = "d2-fps"
 sampling = "farthest-point"
-n_points = 200
+n_samples = 200
 n_pairs = 20000
 [[methods]]
 kind = "icp"
@@ -44,7 +45,8 @@ n_eigenvalues = 10
 [[methods]]
 kind = "shape-dna"
 name = "shape-dna-120"
-subsample = 120
+sampling = "sample-mesh"
+n_samples = 120
 n_eigenvalues = 10
 [output]
 formats = ["png"]
@@ -59,15 +61,56 @@ fn tisim(args: &[&str], dir: &Path) -> std::process::Output {
         .unwrap()
 }
 
+/// A CSV matrix written by the runner: names and rows.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let names = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .skip(1)
+        .map(String::from)
+        .collect();
+    let rows = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (names, rows)
+}
+
+/// Every file under `folder/distances`, by name.
+fn distance_files(folder: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(folder.join("distances"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().to_string(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn manifest(folder: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     let dir = temp_dir("tiny");
     std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
-    let output = tisim(&["run", "tiny.toml", "--results", "out", "-q"], &dir);
+    // Without -q and with standard error piped (no terminal), progress comes as lines.
+    let output = tisim(&["run", "tiny.toml", "--results", "out"], &dir);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
     assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+        stderr.contains("icp compare: started") && stderr.contains("icp compare: done, "),
+        "{stderr}"
     );
     let folder = dir.join("out/tiny");
     for file in [
@@ -79,6 +122,8 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         "report.md",
         "distances/d2.csv",
         "distances/d2.npy",
+        "distances/icp.directed.csv",
+        "distances/icp.directed.npy",
         "roc.png",
         "mds-d2.png",
         "heatmap-d2.png",
@@ -86,90 +131,187 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         assert!(folder.join(file).is_file(), "{file} is written");
     }
     assert!(
+        !folder.join("distances/d2.directed.npy").exists(),
+        "symmetric methods have no directed matrix"
+    );
+    assert!(
         !folder.join("partial").exists(),
         "checkpoints are removed when done"
     );
 
-    let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
-    let row: Vec<&str> = summary.lines().nth(1).unwrap().split(',').collect();
-    assert_eq!(row[0], "d2");
-    let eer: f64 = row[1].parse().unwrap();
-    let auc: f64 = row[3].parse().unwrap();
-    assert!(
-        (0.0..=100.0).contains(&eer) && (0.5..=1.0).contains(&auc),
-        "EER {eer}, AUC {auc}"
+    // Welded variants exist, each in its original's class.
+    let shapes = std::fs::read_to_string(folder.join("shapes.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = shapes
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        rows.iter().filter(|r| r[3] == "false").count(),
+        15,
+        "5 classes x 3 poses"
     );
+    let welded: Vec<&Vec<&str>> = rows.iter().filter(|r| r[3] == "true").collect();
+    assert!(welded.len() >= 5, "{} welded variants", welded.len());
+    for w in &welded {
+        let original = w[1]
+            .strip_suffix("-welded")
+            .expect("named after its original");
+        let source = rows
+            .iter()
+            .find(|r| r[1] == original)
+            .expect("original listed");
+        assert_eq!(w[2], source[2], "{} keeps its class", w[1]);
+    }
+    let n = rows.len();
 
-    // The paper's subsampled Shape-DNA runs beside the full-resolution one.
-    let subsampled = summary
-        .lines()
-        .find(|l| l.starts_with("shape-dna-120,"))
-        .expect("a summary row for the subsampled Shape-DNA");
-    let eer: f64 = subsampled.split(',').nth(1).unwrap().parse().unwrap();
-    assert!((0.0..=100.0).contains(&eer), "{subsampled}");
-    // So does the paper's D2, on farthest-point samples, with distances of its own.
-    let fps = summary
-        .lines()
-        .find(|l| l.starts_with("d2-fps,"))
-        .expect("a summary row for D2 on farthest-point samples");
-    let eer: f64 = fps.split(',').nth(1).unwrap().parse().unwrap();
-    assert!((0.0..=100.0).contains(&eer), "{fps}");
+    // The summary's EERs are those of the written matrices, and every method separates the
+    // generated classes far better than chance.
+    let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
+    for name in ["d2", "d2-fps", "icp", "shape-dna", "shape-dna-120"] {
+        let row: Vec<&str> = summary
+            .lines()
+            .find(|l| l.starts_with(&format!("{name},")))
+            .unwrap_or_else(|| panic!("a summary row for {name}"))
+            .split(',')
+            .collect();
+        let eer: f64 = row[1].parse().unwrap();
+        let (names, values) = read_csv(&folder.join(format!("distances/{name}.csv")));
+        let classes: Vec<String> = names
+            .iter()
+            .map(|s| rows.iter().find(|r| r[1] == s).unwrap()[2].to_string())
+            .collect();
+        let welded_flags = names.iter().map(|s| s.ends_with("-welded")).collect();
+        let matrix = eval::DistanceMatrix::new(
+            names.clone(),
+            classes,
+            welded_flags,
+            ndarray::Array2::from_shape_fn((n, n), |(i, j)| values[i][j]),
+        )
+        .unwrap();
+        let roc = eval::roc_curve(&matrix).unwrap();
+        assert_eq!(row[1], format!("{:.2}", 100.0 * roc.eer), "{name}");
+        assert!(eer < 25.0, "{name}: EER {eer}%");
+        // Symmetric, zero diagonal.
+        for i in 0..n {
+            assert_eq!(values[i][i], 0.0);
+            for j in 0..n {
+                assert_eq!(values[i][j], values[j][i], "{name} ({i}, {j})");
+            }
+        }
+    }
     assert_ne!(
         std::fs::read(folder.join("distances/d2-fps.npy")).unwrap(),
         std::fs::read(folder.join("distances/d2.npy")).unwrap()
     );
 
-    let shapes = std::fs::read_to_string(folder.join("shapes.csv")).unwrap();
-    assert_eq!(
-        shapes.lines().filter(|l| l.contains(",false,")).count(),
-        15,
-        "5 classes x 3 poses"
-    );
-    let n = shapes.lines().count() - 1;
-    let npy = std::fs::read(folder.join("distances/d2.npy")).unwrap();
-    assert_eq!(&npy[..6], b"\x93NUMPY");
-    assert_eq!(
-        npy.len() % 64,
-        (n * n * 8) % 64,
-        "header padded to 64 bytes"
-    );
-
-    // The distance matrix is symmetric with a zero diagonal.
-    let csv = std::fs::read_to_string(folder.join("distances/d2.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect())
-        .collect();
+    // ICP's symmetric matrix is the larger of its two directions, which differ.
+    let (_, directed) = read_csv(&folder.join("distances/icp.directed.csv"));
+    let (_, symmetric) = read_csv(&folder.join("distances/icp.csv"));
+    let mut asymmetric = 0;
     for i in 0..n {
-        assert_eq!(rows[i][i], 0.0);
         for j in 0..n {
-            assert_eq!(rows[i][j], rows[j][i]);
+            assert_eq!(symmetric[i][j], directed[i][j].max(directed[j][i]));
+            asymmetric += usize::from(directed[i][j] != directed[j][i]);
         }
     }
+    assert!(asymmetric > 0, "ICP's directions differ somewhere");
 
-    // A rerun (from the cache) gives the same files; only timings differ.
-    let first: Vec<(String, Vec<u8>)> = [
-        "distances/d2.csv",
-        "distances/d2.npy",
-        "shapes.csv",
-        "report.md",
-        "roc.png",
-        "mds-d2.png",
-        "config.toml",
-    ]
-    .iter()
-    .map(|f| (f.to_string(), std::fs::read(folder.join(f)).unwrap()))
-    .collect();
-    let output = tisim(&["run", "tiny.toml", "--results", "out", "-q"], &dir);
-    assert!(output.status.success());
-    for (file, bytes) in first {
+    // The .npy files hold the same numbers as the CSVs.
+    let npy = std::fs::read(folder.join("distances/icp.npy")).unwrap();
+    assert_eq!(&npy[..6], b"\x93NUMPY");
+    let data = &npy[npy.len() - 8 * n * n..];
+    for (k, chunk) in data.chunks_exact(8).enumerate() {
+        let v = f64::from_le_bytes(chunk.try_into().unwrap());
+        assert_eq!(v, symmetric[k / n][k % n]);
+    }
+
+    // Every pair was computed once; a rerun takes every method's pairs from the cache and
+    // writes the same files (timings aside).
+    let pairs = |m: &serde_json::Value| -> Vec<(String, u64, u64, u64)> {
+        m["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                let p = &r["pairs"];
+                (
+                    r["name"].as_str().unwrap().to_string(),
+                    p["total"].as_u64().unwrap(),
+                    p["computed"].as_u64().unwrap(),
+                    p["from_cache"].as_u64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    for (name, total, computed, cached) in pairs(&manifest(&folder)) {
+        let expected = if name == "icp" {
+            n * (n - 1)
+        } else {
+            n * (n - 1) / 2
+        };
         assert_eq!(
-            std::fs::read(folder.join(&file)).unwrap(),
-            bytes,
-            "{file} differs on rerun"
+            (total, computed, cached),
+            (expected as u64, expected as u64, 0),
+            "{name}"
         );
     }
+    let first = distance_files(&folder);
+    let report = std::fs::read(folder.join("report.md")).unwrap();
+    let output = tisim(&["run", "tiny.toml", "--results", "out", "-q"], &dir);
+    assert!(output.status.success());
+    assert!(
+        output.stderr.is_empty(),
+        "-q prints nothing: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for (name, total, computed, cached) in pairs(&manifest(&folder)) {
+        assert_eq!(
+            (computed, cached),
+            (0, total),
+            "{name} comes from the cache"
+        );
+    }
+    assert_eq!(distance_files(&folder), first);
+    assert_eq!(std::fs::read(folder.join("report.md")).unwrap(), report);
+}
+
+#[test]
+fn cold_runs_on_one_and_two_threads_write_identical_distances() {
+    let dir = temp_dir("cold");
+    std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+    let mut runs = Vec::new();
+    for threads in ["1", "2"] {
+        let root = format!("out-{threads}");
+        let output = tisim(
+            &[
+                "run",
+                "tiny.toml",
+                "--results",
+                &root,
+                "--threads",
+                threads,
+                "-q",
+            ],
+            &dir,
+        );
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let folder = dir.join(&root).join("tiny");
+        for method in manifest(&folder)["methods"].as_array().unwrap() {
+            assert_eq!(method["pairs"]["from_cache"], 0, "a cold run computes");
+        }
+        runs.push(distance_files(&folder));
+    }
+    assert_eq!(
+        runs[0].len(),
+        12,
+        "CSV and NPY of 5 matrices and of ICP's directed one"
+    );
+    assert_eq!(runs[0], runs[1]);
 }
 
 fn run_err(config: &str) -> String {
@@ -200,23 +342,49 @@ fn config_errors_name_the_key() {
     let missing =
         run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"gmds\"\n");
     assert!(missing.contains("gmds"), "{missing}");
-    let too_coarse = run_err(&TINY.replace("subsample = 120", "subsample = 8"));
+    let too_coarse = run_err(&TINY.replace("n_samples = 120", "n_samples = 8"));
     assert!(
-        too_coarse.contains("shape-dna-120") && too_coarse.contains("subsample"),
+        too_coarse.contains("shape-dna-120") && too_coarse.contains("n_samples = 8"),
         "{too_coarse}"
+    );
+    // Old keys fail and name their replacements.
+    let old_points = run_err(&TINY.replace("n_samples = 512", "n_points = 512"));
+    assert!(
+        old_points.contains("n_points") && old_points.contains("n_samples"),
+        "{old_points}"
+    );
+    let old_subsample = run_err(&TINY.replace(
+        "sampling = \"sample-mesh\"\nn_samples = 120",
+        "subsample = 120",
+    ));
+    assert!(
+        old_subsample.contains("subsample") && old_subsample.contains("sample-mesh"),
+        "{old_subsample}"
+    );
+    let no_count = run_err(&TINY.replace("n_samples = 120\n", ""));
+    assert!(no_count.contains("needs n_samples"), "{no_count}");
+    let wrong_rule =
+        run_err(&TINY.replace("n_samples = 150", "n_samples = 150\nsampling = \"area\""));
+    assert!(
+        wrong_rule.contains("icp") && wrong_rule.contains("farthest-point"),
+        "{wrong_rule}"
     );
     let bad_solver =
         run_err(&TINY.replace("n_samples = 150", "n_samples = 150\ngeodesic = \"heat\""));
     assert!(bad_solver.contains("heat"), "{bad_solver}");
-    let stray_geodesic =
-        run_err(&TINY.replace("n_points = 512", "n_points = 512\ngeodesic = \"dijkstra\""));
+    let stray_geodesic = run_err(&TINY.replace(
+        "n_samples = 512",
+        "n_samples = 512\ngeodesic = \"dijkstra\"",
+    ));
     assert!(
         stray_geodesic.contains("geodesic") && stray_geodesic.contains("farthest-point"),
         "{stray_geodesic}"
     );
-    let stray_sampling =
-        run_err(&TINY.replace("n_samples = 150", "n_samples = 150\nsampling = \"area\""));
-    assert!(stray_sampling.contains("sampling"), "{stray_sampling}");
+    let stray_key = run_err(&TINY.replace("n_samples = 150", "n_samples = 150\nn_bins = 3"));
+    assert!(
+        stray_key.contains("n_bins") && stray_key.contains("icp"),
+        "{stray_key}"
+    );
 }
 
 #[test]
@@ -281,7 +449,7 @@ n_poses = 2
 grid_step = 0.08
 [[methods]]
 kind = "d2"
-n_points = 256
+n_samples = 256
 n_pairs = 5000
 [[methods]]
 kind = "shape-dna"

@@ -94,3 +94,129 @@ impl Method for Echo {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::{Path, PathBuf};
+
+    use crate::run::{RunOptions, run};
+
+    const CONFIG: &str = r#"
+name = "needs"
+[dataset]
+kind = "generated"
+n_poses = 2
+grid_step = 0.08
+[[methods]]
+kind = "echo"
+name = "twice-icp"
+of = "icp"
+[[methods]]
+kind = "icp"
+n_samples = 60
+[output]
+plots = false
+"#;
+
+    fn setup(name: &str, config: &str) -> (PathBuf, RunOptions) {
+        let dir = std::env::temp_dir().join(format!("tisim-echo-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("needs.toml");
+        std::fs::write(&path, config).unwrap();
+        let options = RunOptions {
+            results_root: dir.join("out"),
+            data_dir: None,
+            quiet: true,
+        };
+        (path, options)
+    }
+
+    fn pairs(folder: &Path) -> Vec<(String, u64, u64, u64)> {
+        let manifest: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(folder.join("manifest.json")).unwrap()).unwrap();
+        manifest["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| {
+                let p = &m["pairs"];
+                (
+                    m["name"].as_str().unwrap().to_string(),
+                    p["total"].as_u64().unwrap(),
+                    p["computed"].as_u64().unwrap(),
+                    p["from_cache"].as_u64().unwrap(),
+                )
+            })
+            .collect()
+    }
+
+    fn directed(folder: &Path, name: &str) -> Vec<f64> {
+        let csv =
+            std::fs::read_to_string(folder.join(format!("distances/{name}.directed.csv"))).unwrap();
+        csv.lines()
+            .skip(1)
+            .flat_map(|l| {
+                l.split(',')
+                    .skip(1)
+                    .map(|v| v.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_method_reads_another_methods_records_computed_once_and_cached() {
+        let (config, options) = setup("once", CONFIG);
+        let folder = run(&config, &options).unwrap();
+        let first = pairs(&folder);
+        // Listed first, the consumer still runs after ICP; each pair of each method once.
+        assert_eq!(first.len(), 2);
+        for (name, total, computed, cached) in &first {
+            assert_eq!((computed, cached), (total, &0), "{name}");
+        }
+        let icp = directed(&folder, "icp");
+        let echo = directed(&folder, "twice-icp");
+        assert!(icp.iter().any(|&d| d > 0.0));
+        for (e, i) in echo.iter().zip(&icp) {
+            assert_eq!(*e, 2.0 * i, "the record of the same pair arrived");
+        }
+        // A rerun takes both from the cache.
+        run(&config, &options).unwrap();
+        for (name, total, computed, cached) in pairs(&folder) {
+            assert_eq!((computed, cached), (0, total), "{name}");
+        }
+        // Other ICP parameters change ICP's records, so the consumer's too.
+        std::fs::write(&config, CONFIG.replace("n_samples = 60", "n_samples = 61")).unwrap();
+        run(&config, &options).unwrap();
+        for (name, total, computed, _) in pairs(&folder) {
+            assert_eq!(computed, total, "{name} is recomputed");
+        }
+    }
+
+    #[test]
+    fn unknown_cyclic_and_unfit_needs_are_errors_naming_the_key() {
+        let error = |config: &str| {
+            let (path, options) = setup("bad", config);
+            format!("{:#}", run(&path, &options).unwrap_err())
+        };
+        let unknown = error(&CONFIG.replace("of = \"icp\"", "of = \"icpp\""));
+        assert!(
+            unknown.contains("twice-icp") && unknown.contains("of = \"icpp\""),
+            "{unknown}"
+        );
+        let cycle = error(&CONFIG.replace(
+            "[[methods]]\nkind = \"icp\"",
+            "[[methods]]\nkind = \"echo\"\nname = \"b\"\nof = \"twice-icp\"\n[[methods]]\nkind = \"icp\"",
+        ).replace("of = \"icp\"", "of = \"b\""));
+        assert!(
+            cycle.contains("cycle") && cycle.contains("twice-icp -> b -> twice-icp"),
+            "{cycle}"
+        );
+        let unfit = error(&CONFIG.replace(
+            "kind = \"icp\"\nn_samples = 60",
+            "kind = \"d2\"\nname = \"icp\"",
+        ));
+        assert!(unfit.contains("is a d2 method"), "{unfit}");
+    }
+}

@@ -1,0 +1,325 @@
+//! What a run survives: being killed (twice, at different moments) and resumed, and a damaged
+//! cache (each kind of entry truncated, emptied or bit-flipped). In every case the distance
+//! files come out byte for byte as from an undisturbed run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tisim-resume-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn tisim(dir: &Path, args: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_tisim"));
+    command
+        .args(args)
+        .current_dir(dir)
+        .env_remove("TISIM_DATA_DIR")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    command
+}
+
+/// Every file under `folder/distances`, by name.
+fn distance_files(folder: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(folder.join("distances"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn manifest(folder: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap()).unwrap()
+}
+
+/// ICP from many starts on 1000 samples: slow enough per pair that a run can be killed
+/// part-way through its comparisons.
+const SLOW: &str = r#"
+name = "slow"
+seed = 5
+[dataset]
+kind = "generated"
+n_poses = 3
+grid_step = 0.06
+[preprocess]
+scale = "unit-area"
+[welding]
+max_gap = 0.1
+[[methods]]
+kind = "icp"
+n_samples = 1000
+extra_rotations = 12
+[output]
+plots = false
+"#;
+
+/// The records in a checkpoint (its lines after the header).
+fn checkpoint_records(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .map(|t| t.lines().count().saturating_sub(1))
+        .unwrap_or(0)
+}
+
+/// Starts a run and kills it (SIGKILL) once its checkpoint holds at least `records` records.
+/// Returns false if the run finished first.
+fn kill_when(dir: &Path, checkpoint: &Path, records: usize) -> bool {
+    let mut child = tisim(dir, &["run", "slow.toml", "--results", "killed", "-q"])
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(600);
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        if checkpoint_records(checkpoint) >= records {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            return true;
+        }
+        assert!(Instant::now() < deadline, "the run made no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn a_run_killed_twice_resumes_to_the_same_files() {
+    let dir = temp_dir("kill");
+    std::fs::write(dir.join("slow.toml"), SLOW).unwrap();
+    let output = tisim(&dir, &["run", "slow.toml", "--results", "whole", "-q"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let whole = dir.join("whole/slow");
+    let total = manifest(&whole)["methods"][0]["pairs"]["total"]
+        .as_u64()
+        .unwrap() as usize;
+
+    let checkpoint = dir.join("killed/slow/partial/icp.pairs");
+    assert!(
+        kill_when(&dir, &checkpoint, total / 5),
+        "killed in the first fifth"
+    );
+    let after_first = checkpoint_records(&checkpoint);
+    assert!(after_first < total);
+    assert!(
+        kill_when(&dir, &checkpoint, after_first + total / 4),
+        "killed again later"
+    );
+    let after_second = checkpoint_records(&checkpoint);
+    assert!(after_second > after_first && after_second < total);
+
+    let output = tisim(&dir, &["run", "slow.toml", "--results", "killed", "-q"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let killed = dir.join("killed/slow");
+    assert_eq!(distance_files(&killed), distance_files(&whole));
+    let pairs = &manifest(&killed)["methods"][0]["pairs"];
+    let resumed = pairs["resumed"].as_u64().unwrap() as usize;
+    let computed = pairs["computed"].as_u64().unwrap() as usize;
+    // A torn last line is dropped, so at most one record of the second kill is lost.
+    assert!(
+        resumed + 1 >= after_second && resumed <= after_second,
+        "{resumed}"
+    );
+    assert_eq!(resumed + computed, total, "pairs, not matrix entries");
+    assert_eq!(
+        manifest(&killed)["methods"][0]["non_converged"],
+        manifest(&whole)["methods"][0]["non_converged"],
+        "non-converged counts survive the resume"
+    );
+    assert!(!killed.join("partial").exists());
+}
+
+/// Every kind of cache entry: meshes read from files, weld records, farthest-point samples,
+/// D2 histograms, ICP samples, spectra, pair records.
+const CACHED: &str = r#"
+name = "cached"
+seed = 2
+[dataset]
+kind = "files"
+[[dataset.sources]]
+glob = "*.off"
+[welding]
+max_gap = 0.1
+[[methods]]
+kind = "d2"
+n_samples = 256
+n_pairs = 5000
+[[methods]]
+kind = "d2"
+name = "d2-fps"
+sampling = "farthest-point"
+n_samples = 80
+n_pairs = 5000
+[[methods]]
+kind = "icp"
+n_samples = 80
+[[methods]]
+kind = "shape-dna"
+n_eigenvalues = 6
+[[methods]]
+kind = "shape-dna"
+name = "shape-dna-60"
+sampling = "sample-mesh"
+n_samples = 60
+n_eigenvalues = 6
+[output]
+plots = false
+"#;
+
+fn copy_dir(from: &Path, to: &Path) {
+    let _ = std::fs::remove_dir_all(to);
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let target = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_dir(&path, &target);
+        } else {
+            std::fs::copy(&path, &target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn every_kind_of_damaged_cache_entry_is_recomputed() {
+    let dir = temp_dir("damage");
+    let data = dir.join("data");
+    std::fs::create_dir_all(&data).unwrap();
+    let shapes = datasets::generate(&datasets::SyntheticParams {
+        n_poses: 2,
+        grid_step: 0.08,
+        ..datasets::SyntheticParams::default()
+    });
+    for shape in &shapes {
+        mesh::write_mesh(&shape.mesh, &data.join(format!("{}.off", shape.name))).unwrap();
+    }
+    std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
+    let run = |dir: &Path| {
+        let output = tisim(
+            dir,
+            &[
+                "run",
+                "cached.toml",
+                "--results",
+                "out",
+                "--data-dir",
+                "data",
+                "-q",
+            ],
+        )
+        .output()
+        .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        String::from_utf8_lossy(&output.stderr).to_string()
+    };
+    assert_eq!(run(&dir), "", "a clean first run warns of nothing");
+    let folder = dir.join("out/cached");
+    let expected = distance_files(&folder);
+    assert!(
+        manifest(&folder)["shapes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|s| s["welded"] == true)
+    );
+    let pristine = dir.join("pristine-cache");
+    copy_dir(&dir.join("out/cache"), &pristine);
+
+    let mut kinds: Vec<String> = std::fs::read_dir(&pristine)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    kinds.sort();
+    assert_eq!(
+        kinds,
+        [
+            "d2",
+            "farthest-point",
+            "icp-samples",
+            "mesh",
+            "pairs",
+            "shape-dna",
+            "weld"
+        ],
+        "the kinds this test damages"
+    );
+    for kind in &kinds {
+        copy_dir(&pristine, &dir.join("out/cache"));
+        // Without what is computed from them, the damaged entries are needed again: finished
+        // pair records come from descriptions, and ICP's and D2's samples from the
+        // farthest-point entries.
+        let derived: &[&str] = match kind.as_str() {
+            "pairs" => &[],
+            "farthest-point" => &["pairs", "d2", "icp-samples"],
+            _ => &["pairs"],
+        };
+        for derived in derived {
+            std::fs::remove_dir_all(dir.join("out/cache").join(derived)).unwrap();
+        }
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir.join("out/cache").join(kind))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        entries.sort();
+        // Each entry damaged one of three ways, in turn.
+        for (k, entry) in entries.iter().enumerate() {
+            let mut bytes = std::fs::read(entry).unwrap();
+            match k % 3 {
+                0 => bytes.truncate(bytes.len() / 2),
+                1 => bytes.clear(),
+                _ => {
+                    let at = bytes.len() - 1 - (bytes.len() / 3);
+                    bytes[at] ^= 0x10;
+                    bytes[at / 2] ^= 0x01;
+                }
+            }
+            std::fs::write(entry, bytes).unwrap();
+        }
+        let stderr = run(&dir);
+        let warnings = stderr
+            .lines()
+            .filter(|l| l.contains(&format!("cache entry {kind}/")) && l.contains("recomputing"))
+            .count();
+        assert_eq!(warnings, entries.len(), "{kind}: {stderr}");
+        assert_eq!(
+            manifest(&folder)["cache_damaged"].as_array().unwrap().len(),
+            entries.len(),
+            "{kind}"
+        );
+        assert_eq!(
+            distance_files(&folder),
+            expected,
+            "{kind}: distances changed"
+        );
+        // The recomputed entries are sound again.
+        assert_eq!(
+            run(&dir),
+            "",
+            "{kind}: the rerun after the repair warns of nothing"
+        );
+    }
+}
