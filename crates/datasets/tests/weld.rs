@@ -52,8 +52,17 @@ fn welding_real_poses_shortcuts_geodesics_and_keeps_positions() {
             assert!(pair.gap <= params.max_gap * report.size);
             assert!(d_before >= params.min_geodesic * report.size);
         }
-        // Later algorithms run on the welded mesh: sampling crosses the welds.
-        let samples = farthest_point_sampling(after.as_ref(), 50, FirstSample::Vertex(0));
+        // Later algorithms run on the welded mesh: sampling from one end of a weld reaches the
+        // other end across the bridge (no farther than the welded geodesic).
+        for pair in &report.pairs {
+            let samples = farthest_point_sampling(after.as_ref(), 50, FirstSample::Vertex(pair.a));
+            assert!(
+                samples.distance_to_samples[pair.b] <= pair.geodesic_after * (1.0 + 1e-9),
+                "{name}: the sampling's field does not cross the weld {} - {}",
+                pair.a,
+                pair.b
+            );
+        }
         // Dijkstra sees the same shortcut.
         let graph = Dijkstra::new(&welded);
         for pair in &report.pairs {
@@ -62,8 +71,71 @@ fn welding_real_poses_shortcuts_geodesics_and_keeps_positions() {
                     <= Dijkstra::new(&mesh).distance(pair.a, pair.b)
             );
         }
-        assert!(samples.covering_radius().is_finite());
     }
+}
+
+/// The same checks on the generated shapes, which every clone has: positions kept, bridges
+/// appended, the search's rules (gap, geodesic before, separation) held, geodesics shortened.
+#[test]
+fn welding_generated_shapes_keeps_positions_and_shortens_geodesics() {
+    let shapes = datasets::generate(&datasets::SyntheticParams {
+        n_poses: 3,
+        grid_step: 0.05,
+        ..datasets::SyntheticParams::default()
+    });
+    let params = WeldParams {
+        max_gap: 0.1,
+        ..WeldParams::default()
+    };
+    let mut n_welded = 0;
+    for shape in &shapes {
+        let mesh = &shape.mesh;
+        let (welded, report) = weld(mesh, &params).unwrap();
+        let name = &shape.name;
+        assert_eq!(
+            welded.positions(),
+            mesh.positions(),
+            "{name}: no vertex moves"
+        );
+        assert_eq!(&welded.triangles()[..mesh.n_triangles()], mesh.triangles());
+        assert_eq!(
+            welded.n_triangles(),
+            mesh.n_triangles() + 2 * report.pairs.len()
+        );
+        let before = params.geodesic.solver(mesh);
+        let after = params.geodesic.solver(&welded);
+        for pair in &report.pairs {
+            let gap = mesh::vec3::distance(mesh.position(pair.a), mesh.position(pair.b));
+            assert!((gap - pair.gap).abs() < 1e-12 && gap <= params.max_gap * report.size);
+            assert_eq!(before.distance(pair.a, pair.b), pair.geodesic_before);
+            assert!(pair.geodesic_before >= params.min_geodesic * report.size);
+            assert!(
+                after.distance(pair.a, pair.b) * 5.0 <= pair.geodesic_before,
+                "{name}: {} -> {}",
+                pair.geodesic_before,
+                pair.geodesic_after
+            );
+        }
+        for (k, p) in report.pairs.iter().enumerate() {
+            for q in &report.pairs[k + 1..] {
+                for u in [p.a, p.b] {
+                    for v in [q.a, q.b] {
+                        let d = mesh::vec3::distance(mesh.position(u), mesh.position(v));
+                        assert!(
+                            d >= params.min_separation * report.size,
+                            "{name}: welds {d} apart"
+                        );
+                    }
+                }
+            }
+        }
+        n_welded += usize::from(!report.pairs.is_empty());
+    }
+    assert!(
+        n_welded >= shapes.len() / 3,
+        "{n_welded} of {} shapes welded",
+        shapes.len()
+    );
 }
 
 #[test]

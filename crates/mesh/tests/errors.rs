@@ -198,7 +198,7 @@ fn obj_errors_name_their_line() {
     );
     assert_names(&err, &path, Some(4), "references vertex 6");
     let (err, path) = read_err("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
-    assert_names(&err, &path, Some(4), "references vertex");
+    assert_names(&err, &path, Some(4), "OBJ indices start at 1");
     let (err, path) = read_err("nan.obj", "v 0 0 0\nv 1 NaN 0\nv 0 1 0\nf 1 2 3\n");
     assert!(
         matches!(err, MeshError::NonFinite { vertex_idx: 1, .. }),

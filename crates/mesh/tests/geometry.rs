@@ -204,9 +204,29 @@ fn best_rigid_motion_recovers_a_known_motion() {
             }
             assert!((found.translation[i] - truth.translation[i]).abs() < 1e-10);
         }
-        // Composition and inverse.
-        let back = truth.inverse().after(&truth);
-        assert!(back.rotation_angle() < 1e-7 && back.translation.iter().all(|c| c.abs() < 1e-10));
+        // Composition: `second.after(first)` applies `first`, then `second` (motions that do
+        // not commute, so the order is checked); the inverse undoes a motion.
+        let second = random_motion(&mut rng);
+        let both = second.after(&truth);
+        let swapped = truth.after(&second);
+        let mut order_matters = false;
+        for &p in &points {
+            let expected = second.apply(truth.apply(p));
+            let got = both.apply(p);
+            for k in 0..3 {
+                assert!((got[k] - expected[k]).abs() < 1e-10 * (1.0 + expected[k].abs()));
+            }
+            let other = swapped.apply(p);
+            order_matters |= (0..3).any(|k| (other[k] - expected[k]).abs() > 1e-6);
+            let back = truth.inverse().apply(truth.apply(p));
+            for k in 0..3 {
+                assert!((back[k] - p[k]).abs() < 1e-10 * (1.0 + p[k].abs()));
+            }
+        }
+        assert!(order_matters, "random motions do not commute");
+        let identity = truth.inverse().after(&truth);
+        assert!(identity.rotation_angle() < 1e-7);
+        assert!(identity.translation.iter().all(|c| c.abs() < 1e-10));
     }
     // A mirrored point set is matched by a rotation, never a reflection.
     let points: Vec<[f64; 3]> = (0..20)
@@ -222,12 +242,40 @@ fn best_rigid_motion_recovers_a_known_motion() {
 
 #[test]
 fn symmetric_eigen_decomposes() {
-    let a = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 1.0]];
-    let (values, v) = mesh::symmetric_eigen(a);
-    for k in 0..3 {
+    let mut rng = mesh::SplitMix64::new(23);
+    let mut cases = vec![
+        [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 1.0]],
+        // A repeated eigenvalue (2, 2, 5).
+        [[3.0, 1.0, 1.0], [1.0, 3.0, 1.0], [1.0, 1.0, 3.0]],
+    ];
+    for _ in 0..20 {
+        let mut a = [[0.0; 3]; 3];
         for i in 0..3 {
-            let av: f64 = (0..3).map(|j| a[i][j] * v[j][k]).sum();
-            assert!((av - values[k] * v[i][k]).abs() < 1e-12);
+            for j in i..3 {
+                a[i][j] = rng.normal();
+                a[j][i] = a[i][j];
+            }
         }
+        cases.push(a);
+    }
+    for a in cases {
+        let (values, v) = mesh::symmetric_eigen(a);
+        // Orthonormal eigenvectors (columns of v): V = 0 or repeated columns fail here.
+        for k in 0..3 {
+            for l in 0..3 {
+                let dot: f64 = (0..3).map(|i| v[i][k] * v[i][l]).sum();
+                let expected = if k == l { 1.0 } else { 0.0 };
+                assert!((dot - expected).abs() < 1e-12, "columns {k}, {l}: {dot}");
+            }
+        }
+        // A V = V diag(values), and the eigenvalues sum to the trace.
+        for k in 0..3 {
+            for i in 0..3 {
+                let av: f64 = (0..3).map(|j| a[i][j] * v[j][k]).sum();
+                assert!((av - values[k] * v[i][k]).abs() < 1e-12);
+            }
+        }
+        let trace = a[0][0] + a[1][1] + a[2][2];
+        assert!((values.iter().sum::<f64>() - trace).abs() < 1e-12);
     }
 }

@@ -99,7 +99,15 @@ fn parse_corner(
     } else {
         n_read as i64 + index
     };
-    if index == 0 || resolved < 0 || resolved > u32::MAX as i64 {
+    if index == 0 {
+        return Err(MeshError::Syntax {
+            at: at.clone(),
+            message: format!(
+                "face {face_idx}: vertex index 0 in '{token}' (OBJ indices start at 1; negative ones count back from the last vertex)"
+            ),
+        });
+    }
+    if resolved < 0 || resolved > u32::MAX as i64 {
         return Err(MeshError::IndexOutOfRange {
             at: at.clone(),
             face_idx,
