@@ -249,14 +249,8 @@ fn symmetric_eigen_decomposes() {
         [[3.0, 1.0, 1.0], [1.0, 3.0, 1.0], [1.0, 1.0, 3.0]],
     ];
     for _ in 0..20 {
-        let mut a = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for j in i..3 {
-                a[i][j] = rng.normal();
-                a[j][i] = a[i][j];
-            }
-        }
-        cases.push(a);
+        let [d0, d1, d2, o01, o02, o12] = [0; 6].map(|_| rng.normal());
+        cases.push([[d0, o01, o02], [o01, d1, o12], [o02, o12, d2]]);
     }
     for a in cases {
         let (values, v) = mesh::symmetric_eigen(a);
