@@ -2,9 +2,13 @@
 //! cache (each kind of entry truncated, emptied or bit-flipped). In every case the distance
 //! files come out byte for byte as from an undisturbed run.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+use common::{distance_files, manifest};
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tisim-resume-{name}-{}", std::process::id()));
@@ -22,24 +26,6 @@ fn tisim(dir: &Path, args: &[&str]) -> Command {
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
     command
-}
-
-/// Every file under `folder/distances`, by name.
-fn distance_files(folder: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(folder.join("distances"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .map(|p| {
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
-            (name, std::fs::read(&p).unwrap())
-        })
-        .collect();
-    files.sort();
-    files
-}
-
-fn manifest(folder: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap()).unwrap()
 }
 
 /// ICP from many starts on 1000 samples: slow enough per pair that a run can be killed
