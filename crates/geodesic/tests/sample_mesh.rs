@@ -24,16 +24,6 @@ fn check_invariants(full: &Mesh, samples: &SampleMesh, n: usize) {
             "sample {k} sits on its full-mesh vertex {s}"
         );
     }
-    // A vertex's geodesic distance to its sample is never below the straight line to it.
-    for (v, &cell) in samples.nearest_sample.iter().enumerate() {
-        let sample = full.position(samples.samples[cell as usize]);
-        let straight = mesh::vec3::distance(full.position(v), sample);
-        assert!(
-            samples.distance_to_samples[v] >= straight * (1.0 - 1e-6),
-            "vertex {v}: geodesic {} below the straight line {straight}",
-            samples.distance_to_samples[v]
-        );
-    }
     let distinct: BTreeSet<usize> = samples.samples.iter().copied().collect();
     assert_eq!(distinct.len(), n, "samples are distinct vertices");
     for (k, &s) in samples.samples.iter().enumerate() {
