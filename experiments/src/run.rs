@@ -343,7 +343,7 @@ fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> Str
             ));
         }
     }
-    text.push_str("Files: `distances/METHOD.csv` and `.npy` (symmetric matrices, rows and columns in the order of `shapes.csv`), `summary.csv`, `manifest.json` (inputs, parameters, timings), `config.toml` (the resolved config).\n");
+    text.push_str("Files: `distances/METHOD.csv` and `.npy` (symmetric matrices, rows and columns in the order of `shapes.csv`; for asymmetric methods also `METHOD.directed.*`, row i the distance from shape i to each shape), `summary.csv`, `manifest.json` (inputs, parameters, timings), `config.toml` (the resolved config).\n");
     text
 }
 

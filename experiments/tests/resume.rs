@@ -81,14 +81,7 @@ fn kill_when(dir: &Path, checkpoint: &Path, records: usize) -> bool {
 fn a_run_killed_twice_resumes_to_the_same_files() {
     let dir = temp_dir("kill");
     std::fs::write(dir.join("slow.toml"), SLOW).unwrap();
-    let output = tisim(&dir, &["run", "slow.toml", "--results", "whole", "-q"])
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    run_ok(&dir, &["run", "slow.toml", "--results", "whole", "-q"]);
     let whole = dir.join("whole/slow");
     let total = manifest(&whole)["methods"][0]["pairs"]["total"]
         .as_u64()
@@ -108,14 +101,7 @@ fn a_run_killed_twice_resumes_to_the_same_files() {
     let after_second = checkpoint_records(&checkpoint);
     assert!(after_second > after_first && after_second < total);
 
-    let output = tisim(&dir, &["run", "slow.toml", "--results", "killed", "-q"])
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    run_ok(&dir, &["run", "slow.toml", "--results", "killed", "-q"]);
     let killed = dir.join("killed/slow");
     assert_eq!(distance_files(&killed), distance_files(&whole));
     let pairs = &manifest(&killed)["methods"][0]["pairs"];
@@ -133,6 +119,14 @@ fn a_run_killed_twice_resumes_to_the_same_files() {
         "non-converged counts survive the resume"
     );
     assert!(!killed.join("partial").exists());
+}
+
+/// Runs tisim to the end and checks that it succeeded; its standard error.
+fn run_ok(dir: &Path, args: &[&str]) -> String {
+    let output = tisim(dir, args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr).to_string();
+    assert!(output.status.success(), "{stderr}");
+    stderr
 }
 
 /// Every kind of cache entry: meshes read from files, weld records, farthest-point samples,
@@ -201,7 +195,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
     }
     std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
     let run = |dir: &Path| {
-        let output = tisim(
+        run_ok(
             dir,
             &[
                 "run",
@@ -213,14 +207,6 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
                 "-q",
             ],
         )
-        .output()
-        .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-        String::from_utf8_lossy(&output.stderr).to_string()
     };
     assert_eq!(run(&dir), "", "a clean first run warns of nothing");
     let folder = dir.join("out/cached");
