@@ -1,0 +1,166 @@
+//! GMDS on TOSCA: the correspondence error of the embeddings (against the known vertex
+//! correspondence of poses of one class, the better of it and its mirror image) and the time
+//! per direction and per symmetric pair, at the paper's sampling (100 probe points into 1000).
+//!
+//! `cargo bench -p gmds` (needs the shared data: `$TISIM_DATA_DIR`, else `../shared/data`).
+//! `GMDS_BENCH_CLASSES=cat,dog` limits the classes; `GMDS_BENCH_PAIRS=3` sets the pairs per
+//! class.
+#![allow(clippy::print_stdout, missing_docs)]
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::Instant;
+
+use gmds::{GmdsParams, embed, intrinsic_distance};
+
+const CLASSES: [(&str, &[&str]); 9] = [
+    ("cat", &["cat0", "cat1", "cat2", "cat3"]),
+    ("centaur", &["centaur0", "centaur1", "centaur2", "centaur3"]),
+    ("david", &["david0", "david1", "david10", "david11"]),
+    ("dog", &["dog0", "dog1", "dog2", "dog3"]),
+    (
+        "gorilla",
+        &["gorilla1", "gorilla5", "gorilla8", "gorilla14"],
+    ),
+    ("horse", &["horse0", "horse5", "horse6", "horse7"]),
+    ("michael", &["michael0", "michael1", "michael2", "michael3"]),
+    (
+        "victoria",
+        &["victoria0", "victoria1", "victoria2", "victoria4"],
+    ),
+    ("wolf", &["wolf0", "wolf1", "wolf2"]),
+];
+
+fn main() {
+    let Some(data) = testdata::data_dir("gmds bench") else {
+        return;
+    };
+    let only: Option<Vec<String>> = std::env::var("GMDS_BENCH_CLASSES")
+        .ok()
+        .map(|s| s.split(',').map(str::to_string).collect());
+    let n_pairs: usize = std::env::var("GMDS_BENCH_PAIRS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
+    let mut params = GmdsParams::default();
+    if let Some(w) = std::env::var("GMDS_WEIGHTING")
+        .ok()
+        .and_then(|w| gmds::Weighting::from_name(&w))
+    {
+        params.weighting = w;
+    }
+    let env = |name: &str| {
+        std::env::var(name)
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+    };
+    params.n_extremities = env("GMDS_EXTREMITIES").unwrap_or(params.n_extremities);
+    params.n_model_extremities =
+        env("GMDS_MODEL_EXTREMITIES").unwrap_or(params.n_model_extremities);
+    params.n_assignments = env("GMDS_ASSIGNMENTS").unwrap_or(params.n_assignments);
+    params.n_starts = env("GMDS_STARTS").unwrap_or(params.n_starts);
+    let single = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    println!(
+        "| class | pairs | mean error (% of diameter) | worst pair | mirror mismatch | ms per direction | ms per pair |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    let mut all = Vec::new();
+    let mut direction_ms = Vec::new();
+    let mut pair_ms = Vec::new();
+    for (class, names) in CLASSES {
+        if only.as_ref().is_some_and(|o| !o.iter().any(|c| c == class)) {
+            continue;
+        }
+        let shapes: Vec<common::Prepared> = names
+            .iter()
+            .take(n_pairs + 1)
+            .map(|n| common::prepare(&data.join("tosca").join(format!("{n}.off")), 1000, 0))
+            .collect();
+        let mut errors = Vec::new();
+        let mut mismatch = 0.0;
+        let mut class_direction = Vec::new();
+        let mut class_pair = Vec::new();
+        for k in 0..shapes.len() - 1 {
+            let (x, y) = (&shapes[k], &shapes[k + 1]);
+            let probe = common::probe_file_vertices(x, params.n_probe);
+            let (mirror, m) = common::mirror_file_vertices(&shapes[0], &probe);
+            mismatch = m;
+            let t = Instant::now();
+            let e = single.install(|| embed(x.model.distances(), &y.model, &params).unwrap());
+            class_direction.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            single.install(|| intrinsic_distance(&x.model, &y.model, &params).unwrap());
+            class_pair.push(t.elapsed().as_secs_f64() * 1e3);
+            let error = common::mean_error(y, &e, &probe).min(common::mean_error(y, &e, &mirror));
+            errors.push(100.0 * error);
+            if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
+                let mirrored =
+                    common::mean_error(y, &e, &mirror) < common::mean_error(y, &e, &probe);
+                let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
+                let placed = gmds::Embedding {
+                    points: truth.clone(),
+                    stress: 0.0,
+                    distortion: 0.0,
+                    iterations: 0,
+                    converged: true,
+                    start: 0,
+                };
+                println!(
+                    "  truth at samples: error {:.2}%",
+                    100.0 * common::mean_error(y, &placed, if mirrored { &mirror } else { &probe })
+                );
+                let from_truth =
+                    gmds::embed_from(x.model.distances(), &y.model, &params, &truth).unwrap();
+                println!(
+                    "  {} -> {}: error {:.2}% distortion {:.4} (start {}, {} sweeps, converged {}); from truth: distortion {:.4}, error {:.2}%",
+                    x.name,
+                    y.name,
+                    100.0 * error,
+                    e.distortion,
+                    e.start,
+                    e.iterations,
+                    e.converged,
+                    from_truth.distortion,
+                    100.0
+                        * common::mean_error(
+                            y,
+                            &from_truth,
+                            if mirrored { &mirror } else { &probe }
+                        )
+                );
+            }
+        }
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        let worst = errors.iter().copied().fold(0.0, f64::max);
+        println!(
+            "| {class} | {} | {mean:.2} | {worst:.2} | {:.2}% | {:.0} | {:.0} |",
+            errors.len(),
+            100.0 * mismatch,
+            median(&class_direction),
+            median(&class_pair)
+        );
+        all.extend(errors);
+        direction_ms.extend(class_direction);
+        pair_ms.extend(class_pair);
+    }
+    if !all.is_empty() {
+        println!(
+            "| all | {} | {:.2} | {:.2} | | {:.0} | {:.0} |",
+            all.len(),
+            all.iter().sum::<f64>() / all.len() as f64,
+            all.iter().copied().fold(0.0, f64::max),
+            median(&direction_ms),
+            median(&pair_ms)
+        );
+    }
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}

@@ -1,0 +1,763 @@
+//! Generalized multidimensional scaling (Bronstein, Bronstein and Kimmel, PNAS 103(5), 2006):
+//! the embedding of a probe's samples into the model surface with the least distortion of
+//! geodesic distances,
+//!
+//! `min_U σ(U) = Σ_{i<j} c(d_Y(u_i, u_j) − d_X(x_i, x_j))`, `c(r) = |r|^p` (p = 2: the stress),
+//!
+//! over points `u_i` given by a triangle and barycentric coordinates.
+//!
+//! The minimisation moves one point at a time with the others fixed (the block coordinate
+//! descent of the GMDS papers): a Newton step in the triangle's two coordinates, whose Hessian
+//! keeps the curvature of each distance only where it majorises (residual > 0, as SMACOF does),
+//! walked along a straight line across edges into the unfolded neighbouring triangles, and
+//! halved until the point's own stress decreases (Armijo), so the total stress never rises. A
+//! point on a sample tries its step in every triangle around it, so it cannot be trapped there.
+//! Discrete moves alternate with the continuous ones: each point may jump to the sample that
+//! minimises its stress.
+//!
+//! Local minima decide GMDS (left–right flips, swapped limbs): starts come from intrinsic
+//! information only ([`crate::start`]: the shapes' extremities matched by a pruned exhaustive
+//! search, every other point placed by its distances to them: the coarse level, and the fine
+//! points interpolated from it). The best-scored `n_starts` are refined, and exchanges of two
+//! of the coarsest points alternate with the continuous moves (the move that undoes two
+//! swapped extremities); the lowest stress wins.
+//!
+//! The stress is weighted by Sammon's `w_ij = s / δ_ij` by default: TOSCA's poses (and bodies
+//! in general) stretch geodesics roughly in proportion to their length, so uniform weights let
+//! a few long, noisy distances between extremities pull the whole embedding; measured on TOSCA
+//! the weights lower the correspondence error of the true basin (`cargo bench -p gmds`).
+
+use ndarray::{ArrayView2, Axis};
+
+use crate::error::GmdsError;
+use crate::interpolation::{Interpolation, quadratic, quadratic_gradient};
+use crate::model::{Model, SurfacePoint};
+use crate::start::{Cost, Fit, StartSearch, farthest_order, most_eccentric, starts};
+
+/// GMDS parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GmdsParams {
+    /// Probe points: the first `n_probe` samples of the probe (farthest-point order). The paper:
+    /// 100.
+    pub n_probe: usize,
+    /// How distances between interior points are interpolated.
+    pub interpolation: Interpolation,
+    /// The exponent p of the distortion (2: least squares; large p approaches the sup of the
+    /// paper's eq. 12).
+    pub norm: f64,
+    /// The weights `w_ij` of the stress.
+    pub weighting: Weighting,
+    /// Whether the distance includes the cross term dis(φ, ψ) of eq. 13.
+    pub cross_term: bool,
+    /// Probe extremities matched (its first farthest-point samples from its most eccentric
+    /// point): the coarse level.
+    pub n_extremities: usize,
+    /// Model extremities they may go to.
+    pub n_model_extremities: usize,
+    /// Assignments of extremities kept by the search and scored on every point.
+    pub n_assignments: usize,
+    /// Starts refined (the best scored), per direction.
+    pub n_starts: usize,
+    /// Most sweeps (each moves every point once) per level.
+    pub max_iterations: usize,
+    /// Relative stress decrease of a sweep below which a level has converged.
+    pub tolerance: f64,
+}
+
+impl Default for GmdsParams {
+    /// The paper's 100 probe points; three-point interpolation (its error floor is far below
+    /// bilinear's, see the crate docs); p = 2, the norm the GMDS papers minimise (p large is
+    /// noisier: one misplaced point decides it); the cross term on, as eq. 12 has it. Eight
+    /// starts cover the extremities of a body (hands, feet, head, tail) and their mirror images;
+    /// two go on to the fine level, where the coarse ranking is seldom wrong by more. Twenty
+    /// coarse points are the first farthest-point samples, enough to pin down limbs.
+    fn default() -> Self {
+        Self {
+            n_probe: 100,
+            interpolation: Interpolation::ThreePoint,
+            norm: 2.0,
+            weighting: Weighting::Sammon,
+            cross_term: true,
+            n_extremities: 6,
+            n_model_extremities: 12,
+            n_assignments: 32,
+            n_starts: 4,
+            max_iterations: 100,
+            tolerance: 1e-4,
+        }
+    }
+}
+
+impl GmdsParams {
+    /// Checks every parameter's range.
+    pub fn check(&self) -> Result<(), GmdsError> {
+        let bad = |name, value: String, expected| {
+            Err(GmdsError::Parameter {
+                name,
+                value,
+                expected,
+            })
+        };
+        if self.n_probe < 3 {
+            return bad("n_probe", self.n_probe.to_string(), "at least 3");
+        }
+        if !(self.norm >= 2.0 && self.norm <= 64.0) {
+            return bad("norm", self.norm.to_string(), "between 2 and 64");
+        }
+        if self.n_extremities < 2 {
+            return bad(
+                "n_extremities",
+                self.n_extremities.to_string(),
+                "at least 2",
+            );
+        }
+        if self.n_model_extremities < self.n_extremities {
+            return bad(
+                "n_model_extremities",
+                self.n_model_extremities.to_string(),
+                "at least n_extremities",
+            );
+        }
+        if self.n_assignments == 0 {
+            return bad("n_assignments", "0".into(), "at least 1");
+        }
+        if self.n_starts == 0 || self.n_starts > self.n_assignments {
+            return bad(
+                "n_starts",
+                self.n_starts.to_string(),
+                "between 1 and n_assignments",
+            );
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "0".into(), "at least 1");
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return bad("tolerance", self.tolerance.to_string(), "in (0, 1)");
+        }
+        Ok(())
+    }
+}
+
+/// The weights of the stress's pairs, by their probe distance δ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Weighting {
+    /// `w = 1`: the GMDS papers' stress.
+    #[default]
+    Uniform,
+    /// `w = s / δ` (s the probe's diameter): Sammon's weights, which ask short distances to
+    /// be kept as well in proportion as long ones.
+    Sammon,
+}
+
+impl Weighting {
+    /// The name in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Weighting::Uniform => "uniform",
+            Weighting::Sammon => "sammon",
+        }
+    }
+
+    /// The weighting of a name, as [`Weighting::name`] gives it.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Weighting::Uniform, Weighting::Sammon]
+            .into_iter()
+            .find(|w| w.name() == name)
+    }
+
+    fn weight(self, delta: f64, scale: f64) -> f64 {
+        match self {
+            Weighting::Uniform => 1.0,
+            Weighting::Sammon if delta > 0.0 => scale / delta,
+            Weighting::Sammon => 0.0,
+        }
+    }
+}
+
+/// An embedding of a probe into a model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Embedding {
+    /// Where each probe point went.
+    pub points: Vec<SurfacePoint>,
+    /// The weighted stress minimised, `Σ_{i<j} w_ij |d_Y(u_i, u_j) − d_X(x_i, x_j)|^p`.
+    pub stress: f64,
+    /// The unweighted distortion `(mean_{i<j} |d_Y(u_i, u_j) − d_X(x_i, x_j)|^p)^(1/p)` (mesh
+    /// units): eq. 12's dis φ with the sup replaced by the Lp mean.
+    pub distortion: f64,
+    /// Sweeps of the winning start, both levels.
+    pub iterations: usize,
+    /// Whether the winning start met the tolerance at the fine level.
+    pub converged: bool,
+    /// Which start won (0 is the best descriptor match).
+    pub start: usize,
+}
+
+/// Embeds a probe, given by its `n × n` geodesic distances (n ≥ `params.n_probe`; its first
+/// `n_probe` points are used), into `model`.
+pub fn embed(
+    probe: ArrayView2<f64>,
+    model: &Model,
+    params: &GmdsParams,
+) -> Result<Embedding, GmdsError> {
+    params.check()?;
+    let target = probe_block(probe, params)?;
+    let n = params.n_probe;
+    let scale = target.iter().copied().fold(0.0, f64::max);
+    let weight = target.map(|&d| params.weighting.weight(d, scale));
+    let fit = Fit {
+        target,
+        weight: weight.view(),
+        cost: Cost {
+            p: params.norm,
+            scale,
+        },
+    };
+    let probe_first = most_eccentric(target, |_| true);
+    let probe_extremities = farthest_order(
+        n,
+        params.n_extremities,
+        probe_first,
+        |a, b| target[[a, b]],
+        |_| true,
+    );
+    let d = model.distances();
+    let model_first = most_eccentric(d, |v| model.is_in_triangle(v));
+    let model_extremities = farthest_order(
+        model.n_vertices(),
+        params.n_model_extremities,
+        model_first,
+        |a, b| d[[a, b]],
+        |v| model.is_in_triangle(v),
+    );
+    // Swaps are tried among the coarsest points (twice the extremities matched): the pairs
+    // whose exchange a single-point move cannot make, at a cost quadratic in their number.
+    let swappable = farthest_order(
+        n,
+        2 * params.n_extremities,
+        probe_first,
+        |a, b| target[[a, b]],
+        |_| true,
+    );
+    let candidates = starts(
+        model,
+        fit,
+        &StartSearch {
+            probe: &probe_extremities,
+            model: &model_extremities,
+            n_assignments: params.n_assignments,
+            n_starts: params.n_starts,
+        },
+    );
+    let mut scratch = Scratch::default();
+    let mut best: Option<Embedding> = None;
+    for (start, (_, vertices)) in candidates.into_iter().enumerate() {
+        let mut solver = Solver::new(model, fit, params.interpolation);
+        for (i, &v) in vertices.iter().enumerate() {
+            solver.add(i, model.vertex_point(v));
+        }
+        solver.swappable = swappable.clone();
+        let (sweeps, converged) = solver.refine(params, &mut scratch, false);
+        let stress = solver.total();
+        let embedding = Embedding {
+            distortion: solver.distortion(),
+            stress,
+            points: solver.points,
+            iterations: sweeps,
+            converged,
+            start,
+        };
+        if best.as_ref().is_none_or(|b| embedding.stress < b.stress) {
+            best = Some(embedding);
+        }
+    }
+    Ok(best.expect("at least one start"))
+}
+
+/// Refines a given embedding of the probe's first `params.n_probe` points (`start`, one point
+/// each) without the search over starts: a warm start from another method's correspondence.
+pub fn embed_from(
+    probe: ArrayView2<f64>,
+    model: &Model,
+    params: &GmdsParams,
+    start: &[SurfacePoint],
+) -> Result<Embedding, GmdsError> {
+    params.check()?;
+    let target = probe_block(probe, params)?;
+    let n = params.n_probe;
+    if start.len() != n
+        || start
+            .iter()
+            .any(|p| p.triangle as usize >= model.triangles().len())
+    {
+        return Err(GmdsError::Parameter {
+            name: "start",
+            value: start.len().to_string(),
+            expected: "one point on the model per probe point",
+        });
+    }
+    let scale = target.iter().copied().fold(0.0, f64::max);
+    let weight = target.map(|&d| params.weighting.weight(d, scale));
+    let fit = Fit {
+        target,
+        weight: weight.view(),
+        cost: Cost {
+            p: params.norm,
+            scale,
+        },
+    };
+    let mut solver = Solver::new(model, fit, params.interpolation);
+    for (i, &p) in start.iter().enumerate() {
+        solver.add(i, p);
+    }
+    let (sweeps, converged) = solver.refine(params, &mut Scratch::default(), true);
+    let stress = solver.total();
+    Ok(Embedding {
+        distortion: solver.distortion(),
+        stress,
+        points: solver.points,
+        iterations: sweeps,
+        converged,
+        start: 0,
+    })
+}
+
+/// The probe's first `n_probe` rows and columns, checked.
+fn probe_block<'a>(
+    probe: ArrayView2<'a, f64>,
+    params: &GmdsParams,
+) -> Result<ArrayView2<'a, f64>, GmdsError> {
+    if probe.nrows() != probe.ncols() || probe.nrows() < params.n_probe {
+        return Err(GmdsError::Parameter {
+            name: "n_probe",
+            value: params.n_probe.to_string(),
+            expected: "at most the probe's sample count",
+        });
+    }
+    let n = params.n_probe;
+    let (top, _) = probe.split_at(Axis(0), n);
+    let (target, _) = top.split_at(Axis(1), n);
+    crate::model::check_square(target)?;
+    if target.iter().all(|&d| d == 0.0) {
+        return Err(GmdsError::BadDistance {
+            i: 0,
+            j: 1,
+            value: 0.0,
+        });
+    }
+    Ok(target)
+}
+
+/// Halvings of a step before a point is left where it is (2⁻¹⁰ of a Newton step).
+const MAX_HALVINGS: usize = 10;
+
+/// One start's state: the probe points in play and where they are.
+struct Solver<'a> {
+    model: &'a Model,
+    fit: Fit<'a>,
+    rule: Interpolation,
+    points: Vec<SurfacePoint>,
+    /// The points that may swap places (the coarsest ones: extremities).
+    swappable: Vec<usize>,
+    /// `Q(b_j)` of each point (zero for bilinear interpolation).
+    q: Vec<f64>,
+    active: Vec<usize>,
+}
+
+impl<'a> Solver<'a> {
+    fn new(model: &'a Model, fit: Fit<'a>, rule: Interpolation) -> Self {
+        let n = fit.target.nrows();
+        Self {
+            model,
+            fit,
+            rule,
+            points: vec![
+                SurfacePoint {
+                    triangle: 0,
+                    barycentric: [1.0 / 3.0; 3],
+                };
+                n
+            ],
+            q: vec![0.0; n],
+            swappable: Vec::new(),
+            active: Vec::with_capacity(n),
+        }
+    }
+
+    /// The unweighted distortion `(mean_{i<j} |d_Y(u_i, u_j) − d_X(x_i, x_j)|^p)^(1/p)` of the
+    /// points in play: eq. 12's dis φ with the sup replaced by the Lp mean.
+    fn distortion(&self) -> f64 {
+        let Cost { p, scale } = self.fit.cost;
+        let mut sum = 0.0;
+        let mut pairs = 0usize;
+        for (k, &i) in self.active.iter().enumerate() {
+            let at = self.points[i];
+            let rows = self.rows(at);
+            let edge_sq = self.model.edge_sq(at.triangle);
+            for &j in &self.active[k + 1..] {
+                let d = self
+                    .rule
+                    .distance(edge_sq, at.barycentric, self.field(&rows, j));
+                sum += ((d - self.fit.target[[i, j]]) / scale).abs().powf(p);
+                pairs += 1;
+            }
+        }
+        scale * (sum / pairs.max(1) as f64).powf(1.0 / p)
+    }
+
+    fn set(&mut self, i: usize, point: SurfacePoint) {
+        self.points[i] = point;
+        self.q[i] = match self.rule {
+            Interpolation::ThreePoint => {
+                quadratic(self.model.edge_sq(point.triangle), point.barycentric)
+            }
+            Interpolation::Bilinear => 0.0,
+        };
+    }
+
+    fn add(&mut self, i: usize, point: SurfacePoint) {
+        self.set(i, point);
+        self.active.push(i);
+    }
+
+    /// The field of point j (its interpolated distance, squared for three-point) at the
+    /// samples whose distance rows are `rows`, at the corners of `point`'s triangle.
+    #[inline]
+    fn field(&self, rows: &[&[f64]; 3], j: usize) -> [f64; 3] {
+        let pj = self.points[j];
+        let t = self.model.corners(pj.triangle).map(|c| c as usize);
+        let b = pj.barycentric;
+        let q = self.q[j];
+        let mut out = [0.0; 3];
+        match self.rule {
+            Interpolation::ThreePoint => {
+                for (o, r) in out.iter_mut().zip(rows) {
+                    let (a, c, e) = (r[t[0]], r[t[1]], r[t[2]]);
+                    *o = b[0] * a * a + b[1] * c * c + b[2] * e * e - q;
+                }
+            }
+            Interpolation::Bilinear => {
+                for (o, r) in out.iter_mut().zip(rows) {
+                    *o = b[0] * r[t[0]] + b[1] * r[t[1]] + b[2] * r[t[2]];
+                }
+            }
+        }
+        out
+    }
+
+    fn rows(&self, point: SurfacePoint) -> [&'a [f64]; 3] {
+        let model: &'a Model = self.model;
+        model
+            .corners(point.triangle)
+            .map(|c| model.distance_row(c as usize))
+    }
+
+    /// Point i's share of the stress if it were at `point`.
+    fn point_cost(&self, i: usize, point: SurfacePoint) -> f64 {
+        self.point_cost_without(i, point, i)
+    }
+
+    /// Point i's share of the stress at `point`, without its pair with `skip`.
+    fn point_cost_without(&self, i: usize, point: SurfacePoint, skip: usize) -> f64 {
+        let rows = self.rows(point);
+        let edge_sq = self.model.edge_sq(point.triangle);
+        let mut sum = 0.0;
+        for &j in &self.active {
+            if j != i && j != skip {
+                let d = self
+                    .rule
+                    .distance(edge_sq, point.barycentric, self.field(&rows, j));
+                sum += self.fit.weight[[i, j]] * self.fit.cost.of(d - self.fit.target[[i, j]]);
+            }
+        }
+        sum
+    }
+
+    /// Point i's share of the stress at every sample (infinite at samples in no triangle),
+    /// plus `extra(v)`.
+    fn vertex_costs(&self, i: usize, costs: &mut Vec<f64>, field: &mut Vec<f64>) {
+        let m = self.model.n_vertices();
+        costs.clear();
+        costs.extend((0..m).map(|v| {
+            if self.model.is_in_triangle(v) {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        }));
+        field.resize(m, 0.0);
+        for &j in &self.active {
+            if j == i {
+                continue;
+            }
+            let pj = self.points[j];
+            let b = pj.barycentric;
+            let rows = self.rows(pj);
+            let q = self.q[j];
+            match self.rule {
+                Interpolation::ThreePoint => {
+                    for (v, f) in field.iter_mut().enumerate() {
+                        let (a, c, e) = (rows[0][v], rows[1][v], rows[2][v]);
+                        *f = (b[0] * a * a + b[1] * c * c + b[2] * e * e - q)
+                            .max(0.0)
+                            .sqrt();
+                    }
+                }
+                Interpolation::Bilinear => {
+                    for (v, f) in field.iter_mut().enumerate() {
+                        *f = b[0] * rows[0][v] + b[1] * rows[1][v] + b[2] * rows[2][v];
+                    }
+                }
+            }
+            let (delta, w) = (self.fit.target[[i, j]], self.fit.weight[[i, j]]);
+            for (c, &d) in costs.iter_mut().zip(field.iter()) {
+                *c += w * self.fit.cost.of(d - delta);
+            }
+        }
+    }
+
+    /// The stress of the points in play.
+    fn total(&self) -> f64 {
+        0.5 * self
+            .active
+            .iter()
+            .map(|&i| self.point_cost(i, self.points[i]))
+            .sum::<f64>()
+    }
+
+    /// Moves point i to the sample of least stress if that is lower than where it is.
+    fn jump(&mut self, i: usize, scratch: &mut Scratch) -> bool {
+        let here = self.point_cost(i, self.points[i]);
+        self.vertex_costs(i, &mut scratch.costs, &mut scratch.field);
+        let mut best = (here * (1.0 - 1e-9), None);
+        for (v, &c) in scratch.costs.iter().enumerate() {
+            if c < best.0 {
+                best = (c, Some(v));
+            }
+        }
+        match best.1 {
+            Some(v) => {
+                self.set(i, self.model.vertex_point(v));
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Exchanges the places of two points wherever that lowers the stress (their own pair's
+    /// distance is unchanged by it): the move that undoes two swapped extremities, which no
+    /// single-point move can.
+    fn swap_sweep(&mut self) -> bool {
+        let mut swapped = false;
+        for x in 0..self.swappable.len() {
+            for y in x + 1..self.swappable.len() {
+                let (a, b) = (self.swappable[x], self.swappable[y]);
+                let (pa, pb) = (self.points[a], self.points[b]);
+                let now = self.point_cost_without(a, pa, b) + self.point_cost_without(b, pb, a);
+                let mut after = self.point_cost_without(a, pb, b);
+                if after >= now {
+                    continue;
+                }
+                // With a in b's place, b's own terms see a there: move a first.
+                self.set(a, pb);
+                after += self.point_cost_without(b, pa, a);
+                if after < now * (1.0 - 1e-9) {
+                    self.set(b, pa);
+                    swapped = true;
+                } else {
+                    self.set(a, pa);
+                }
+            }
+        }
+        swapped
+    }
+
+    /// Sweeps of continuous moves until the stress stops falling, then a sweep of jumps and
+    /// one of swaps; again while these move points (at most five rounds). Returns the sweeps done and whether the
+    /// last continuous run met the tolerance.
+    fn refine(&mut self, params: &GmdsParams, scratch: &mut Scratch, jumps: bool) -> (usize, bool) {
+        let mut sweeps = 0;
+        let mut converged = false;
+        for _round in 0..5 {
+            let mut before = self.total();
+            converged = false;
+            for _ in 0..params.max_iterations {
+                for k in 0..self.active.len() {
+                    self.improve(self.active[k]);
+                }
+                sweeps += 1;
+                let after = self.total();
+                let done = before - after <= params.tolerance * before;
+                before = after;
+                if done {
+                    converged = true;
+                    break;
+                }
+            }
+            let mut jumped = false;
+            if jumps {
+                for k in 0..self.active.len() {
+                    jumped |= self.jump(self.active[k], scratch);
+                }
+            }
+            jumped |= self.swap_sweep();
+            if !jumped {
+                break;
+            }
+        }
+        (sweeps, converged)
+    }
+
+    /// One continuous move of point i: a Newton step, walked and halved until it lowers the
+    /// point's stress (from every triangle around it if it sits on a sample).
+    fn improve(&mut self, i: usize) -> bool {
+        let here = self.points[i];
+        let f0 = self.point_cost(i, here);
+        let on_sample = here.barycentric.iter().position(|&b| b > 1.0 - 1e-9);
+        let starts: Vec<SurfacePoint> = match on_sample {
+            Some(k) => {
+                let v = self.model.corners(here.triangle)[k] as usize;
+                self.model
+                    .fan(v)
+                    .iter()
+                    .map(|&t| self.model.corner_point(t, v))
+                    .collect()
+            }
+            None => vec![here],
+        };
+        let mut steps: Vec<(SurfacePoint, [f64; 3], f64)> = starts
+            .into_iter()
+            .filter_map(|start| {
+                self.newton_step(i, start)
+                    .map(|(step, slope)| (start, step, slope))
+            })
+            .collect();
+        if on_sample.is_some() {
+            // On a sample, the step is taken in the fan triangle it points into (the
+            // coordinates of the other two corners grow), where there is one.
+            let inward = |(start, step, _): &(SurfacePoint, [f64; 3], f64)| {
+                (0..3).all(|c| start.barycentric[c] > 0.5 || step[c] >= 0.0)
+            };
+            if steps.iter().any(inward) {
+                steps.retain(inward);
+            }
+        }
+        let mut best: Option<(f64, SurfacePoint)> = None;
+        for (start, step, slope) in steps {
+            let mut alpha = 1.0;
+            for _ in 0..MAX_HALVINGS {
+                let candidate = self.model.walk(start, step.map(|s| alpha * s));
+                let f = self.point_cost(i, candidate);
+                if f <= f0 + 1e-4 * alpha * slope && f < f0 {
+                    if best.is_none_or(|b| f < b.0) {
+                        best = Some((f, candidate));
+                    }
+                    break;
+                }
+                alpha *= 0.5;
+            }
+        }
+        match best {
+            Some((_, point)) => {
+                self.set(i, point);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The Newton step of point i's stress at `at`, as a barycentric step, and the directional
+    /// derivative along it (negative); `None` where the gradient vanishes.
+    fn newton_step(&self, i: usize, at: SurfacePoint) -> Option<([f64; 3], f64)> {
+        let edge_sq = self.model.edge_sq(at.triangle);
+        let gram = self.model.gram(at.triangle);
+        let b = at.barycentric;
+        let rows = self.rows(at);
+        let dq = quadratic_gradient(edge_sq, b);
+        let q = quadratic(edge_sq, b);
+        let Cost { p, scale } = self.fit.cost;
+        let tiny = 1e-12 * scale;
+        let mut g = [0.0; 2];
+        let mut gauss_newton = [0.0; 3];
+        let mut curvature = [0.0; 3];
+        for &j in &self.active {
+            if j == i {
+                continue;
+            }
+            let f = self.field(&rows, j);
+            let (d, grad) = match self.rule {
+                Interpolation::ThreePoint => {
+                    let d2 = b[0] * f[0] + b[1] * f[1] + b[2] * f[2] - q;
+                    let d = d2.max(0.0).sqrt();
+                    if d <= tiny {
+                        continue;
+                    }
+                    let gb = [f[0] - dq[0], f[1] - dq[1], f[2] - dq[2]];
+                    let s = 0.5 / d;
+                    (d, [(gb[1] - gb[0]) * s, (gb[2] - gb[0]) * s])
+                }
+                Interpolation::Bilinear => (
+                    b[0] * f[0] + b[1] * f[1] + b[2] * f[2],
+                    [f[1] - f[0], f[2] - f[0]],
+                ),
+            };
+            let r = d - self.fit.target[[i, j]];
+            let w = self.fit.weight[[i, j]]
+                * if p == 2.0 {
+                    1.0
+                } else {
+                    0.5 * p * (r / scale).abs().powf(p - 2.0)
+                };
+            g[0] += 2.0 * w * r * grad[0];
+            g[1] += 2.0 * w * r * grad[1];
+            let wg = 2.0 * w * (p - 1.0);
+            gauss_newton[0] += wg * grad[0] * grad[0];
+            gauss_newton[1] += wg * grad[0] * grad[1];
+            gauss_newton[2] += wg * grad[1] * grad[1];
+            if self.rule == Interpolation::ThreePoint && r > 0.0 {
+                // The curvature of d, (G − ∇d ∇dᵀ) / d, where it majorises.
+                let c = 2.0 * w * r / d;
+                curvature[0] += c * (gram[0] - grad[0] * grad[0]);
+                curvature[1] += c * (gram[1] - grad[0] * grad[1]);
+                curvature[2] += c * (gram[2] - grad[1] * grad[1]);
+            }
+        }
+        if g[0] == 0.0 && g[1] == 0.0 {
+            return None;
+        }
+        let gram_trace = gram[0] + gram[2];
+        let solve = |h: [f64; 3]| -> Option<[f64; 2]> {
+            let trace = h[0] + h[2];
+            let eps = 1e-9 * trace / gram_trace.max(f64::MIN_POSITIVE) + f64::MIN_POSITIVE;
+            let h = [
+                h[0] + eps * gram[0],
+                h[1] + eps * gram[1],
+                h[2] + eps * gram[2],
+            ];
+            let det = h[0] * h[2] - h[1] * h[1];
+            (det > 0.0 && h[0] > 0.0).then(|| {
+                [
+                    -(h[2] * g[0] - h[1] * g[1]) / det,
+                    -(-h[1] * g[0] + h[0] * g[1]) / det,
+                ]
+            })
+        };
+        let full = [
+            gauss_newton[0] + curvature[0],
+            gauss_newton[1] + curvature[1],
+            gauss_newton[2] + curvature[2],
+        ];
+        let beta = solve(full).or_else(|| solve(gauss_newton))?;
+        let slope = g[0] * beta[0] + g[1] * beta[1];
+        if !(slope < 0.0) || !beta.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        Some(([-beta[0] - beta[1], beta[0], beta[1]], slope))
+    }
+}
+
+/// Buffers reused by the sweeps over all samples.
+#[derive(Default)]
+struct Scratch {
+    costs: Vec<f64>,
+    field: Vec<f64>,
+}
