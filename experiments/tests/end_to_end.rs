@@ -52,6 +52,10 @@ name = "shape-dna-120"
 sampling = "sample-mesh"
 n_samples = 120
 n_eigenvalues = 10
+[[methods]]
+kind = "gmds"
+n_samples = 120
+n_probe = 30
 [output]
 formats = ["png"]
 "#;
@@ -324,8 +328,8 @@ fn config_errors_name_the_key() {
     );
     assert!(no_data.contains("TISIM_DATA_DIR"), "{no_data}");
     let missing =
-        run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"gmds\"\n");
-    assert!(missing.contains("gmds"), "{missing}");
+        run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"gromov\"\n");
+    assert!(missing.contains("gromov"), "{missing}");
     let too_coarse = run_err(&TINY.replace("n_samples = 120", "n_samples = 8"));
     assert!(
         too_coarse.contains("shape-dna-120") && too_coarse.contains("n_samples = 8"),

@@ -5,11 +5,12 @@
 //! `dis φ = (mean_{i<j} |d_Y(φ(x_i), φ(x_j)) − d_X(x_i, x_j)|^p)^(1/p)`, and likewise the cross
 //! term over all N² pairs, `dis(φ, ψ) = (mean_{i,j} |d_X(x_i, ψ(y_j)) − d_Y(y_j, φ(x_i))|^p)^(1/p)`,
 //! where `x_i` and `y_j` are the probe points (samples of their own models, so `d_X(x_i, ψ(y_j))`
-//! is the interpolated distance from a sample to a surface point of X's model).
+//! is the interpolated distance from a sample to a surface point of X's model). The cross term
+//! needs φ and ψ to be near inverses: see [`intrinsic_distance`].
 
-use crate::embed::{Embedding, GmdsParams, embed};
+use crate::embed::{Embedding, GmdsParams, embed, embed_from};
 use crate::error::GmdsError;
-use crate::model::Model;
+use crate::model::{Model, SurfacePoint};
 
 /// The intrinsic distance between two shapes and what it was made of.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,20 +44,64 @@ pub fn intrinsic_distance(
     }
     let forward = embed(x.distances(), y, params)?;
     let backward = embed(y.distances(), x, params)?;
-    let cross = params
-        .cross_term
-        .then(|| cross_distortion(x, y, &forward, &backward, params));
-    let distance = 0.5
-        * forward
-            .distortion
-            .max(backward.distortion)
-            .max(cross.unwrap_or(0.0));
-    Ok(GmdsDistance {
-        distance,
-        forward,
-        backward,
-        cross,
-    })
+    if !params.cross_term {
+        return Ok(GmdsDistance {
+            distance: 0.5 * forward.distortion.max(backward.distortion),
+            forward,
+            backward,
+            cross: None,
+        });
+    }
+    // Eq. 12 takes the inf over the pair (φ, ψ): two embeddings found on their own may be
+    // different symmetries of a symmetric shape (left–right, or one arm of a starfish for
+    // another), each of low distortion but far apart in dis(φ, ψ). So each one's inverse also
+    // starts a refinement of the other direction, and the most consistent pair is kept.
+    let backward_from_forward =
+        embed_from(y.distances(), x, params, &inverse(y, x, &forward, params))?;
+    let forward_from_backward =
+        embed_from(x.distances(), y, params, &inverse(x, y, &backward, params))?;
+    let mut best: Option<GmdsDistance> = None;
+    for (phi, psi) in [
+        (&forward, &backward),
+        (&forward, &backward_from_forward),
+        (&forward_from_backward, &backward),
+    ] {
+        let cross = cross_distortion(x, y, phi, psi, params);
+        let distance = 0.5 * phi.distortion.max(psi.distortion).max(cross);
+        if best.as_ref().is_none_or(|b| distance < b.distance) {
+            best = Some(GmdsDistance {
+                distance,
+                forward: phi.clone(),
+                backward: psi.clone(),
+                cross: Some(cross),
+            });
+        }
+    }
+    Ok(best.expect("three candidates"))
+}
+
+/// A start for the embedding of `to`'s probe into `from`'s model that inverts `embedding`
+/// (`from`'s probe into `to`'s model): each of `to`'s probe points goes to the probe point of
+/// `from` whose image is nearest it.
+fn inverse(
+    to: &Model,
+    from: &Model,
+    embedding: &Embedding,
+    params: &GmdsParams,
+) -> Vec<SurfacePoint> {
+    (0..params.n_probe)
+        .map(|j| {
+            let nearest = embedding
+                .points
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| (i, to.distance_to_sample(j, p, params.interpolation)))
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .expect("probe points")
+                .0;
+            from.vertex_point(nearest)
+        })
+        .collect()
 }
 
 /// dis(φ, ψ) in the Lp mean over all pairs of probe points.

@@ -665,9 +665,10 @@ impl<'a> Solver<'a> {
         }
     }
 
-    /// The Newton step of point i's stress at `at`, as a barycentric step, and the directional
-    /// derivative along it (negative); `None` where the gradient vanishes.
-    fn newton_step(&self, i: usize, at: SurfacePoint) -> Option<([f64; 3], f64)> {
+    /// The gradient of point i's stress at `at` in the coordinates `(β1, β2)` of a step
+    /// `β1 (v1 − v0) + β2 (v2 − v0)`, and two parts of its Hessian: Gauss–Newton and the
+    /// curvature of the distances where it majorises (both `[h11, h12, h22]`).
+    fn derivatives(&self, i: usize, at: SurfacePoint) -> ([f64; 2], [f64; 3], [f64; 3]) {
         let edge_sq = self.model.edge_sq(at.triangle);
         let gram = self.model.gram(at.triangle);
         let b = at.barycentric;
@@ -721,6 +722,14 @@ impl<'a> Solver<'a> {
                 curvature[2] += c * (gram[2] - grad[1] * grad[1]);
             }
         }
+        (g, gauss_newton, curvature)
+    }
+
+    /// The Newton step of point i's stress at `at`, as a barycentric step, and the directional
+    /// derivative along it (negative); `None` where the gradient vanishes.
+    fn newton_step(&self, i: usize, at: SurfacePoint) -> Option<([f64; 3], f64)> {
+        let gram = self.model.gram(at.triangle);
+        let (g, gauss_newton, curvature) = self.derivatives(i, at);
         if g[0] == 0.0 && g[1] == 0.0 {
             return None;
         }
@@ -760,4 +769,139 @@ impl<'a> Solver<'a> {
 struct Scratch {
     costs: Vec<f64>,
     field: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh::SplitMix64;
+    use ndarray::Array2;
+
+    /// A bumpy surface over a grid with its straight-line distances (any metric will do for
+    /// derivatives), and a probe of perturbed distances.
+    fn instance(seed: u64) -> (Model, Array2<f64>) {
+        let mesh = mesh::primitives::grid(7);
+        let mut rng = SplitMix64::new(seed);
+        let p: Vec<[f64; 3]> = mesh
+            .positions()
+            .iter()
+            .map(|q| [q[0], q[1], 0.5 * rng.next_f64()])
+            .collect();
+        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
+            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
+        });
+        let model = Model::new(p, mesh.triangles().to_vec(), d.clone()).unwrap();
+        let n = 12;
+        let mut target = Array2::zeros((n, n));
+        for i in 0..n {
+            for j in i + 1..n {
+                let v = d[[3 * i, 3 * j + 1]] * (0.8 + 0.4 * rng.next_f64()) + 0.1;
+                target[[i, j]] = v;
+                target[[j, i]] = v;
+            }
+        }
+        (model, target)
+    }
+
+    #[test]
+    fn gradients_agree_with_finite_differences() {
+        for (rule, weighting, p) in [
+            (Interpolation::ThreePoint, Weighting::Uniform, 2.0),
+            (Interpolation::ThreePoint, Weighting::Sammon, 2.0),
+            (Interpolation::ThreePoint, Weighting::Uniform, 6.0),
+            (Interpolation::Bilinear, Weighting::Sammon, 2.0),
+            (Interpolation::Bilinear, Weighting::Uniform, 4.0),
+        ] {
+            let (model, target) = instance(11);
+            let scale = target.iter().copied().fold(0.0, f64::max);
+            let weight = target.map(|&d| weighting.weight(d, scale));
+            let fit = Fit {
+                target: target.view(),
+                weight: weight.view(),
+                cost: Cost { p, scale },
+            };
+            let mut solver = Solver::new(&model, fit, rule);
+            let mut rng = SplitMix64::new(5);
+            for i in 0..target.nrows() {
+                let (a, b) = (0.1 + 0.35 * rng.next_f64(), 0.1 + 0.35 * rng.next_f64());
+                let t = rng.below(model.triangles().len()) as u32;
+                solver.add(
+                    i,
+                    SurfacePoint {
+                        triangle: t,
+                        barycentric: [1.0 - a - b, a, b],
+                    },
+                );
+            }
+            for i in 0..target.nrows() {
+                let at = solver.points[i];
+                let (g, _, _) = solver.derivatives(i, at);
+                let h = 1e-6;
+                for (k, dir) in [[-1.0, 1.0, 0.0], [-1.0, 0.0, 1.0]].iter().enumerate() {
+                    let moved = |s: f64| SurfacePoint {
+                        triangle: at.triangle,
+                        barycentric: [0, 1, 2].map(|c| at.barycentric[c] + s * dir[c]),
+                    };
+                    let fd = (solver.point_cost(i, moved(h)) - solver.point_cost(i, moved(-h)))
+                        / (2.0 * h);
+                    let tolerance = 1e-5 * (1.0 + fd.abs().max(g[k].abs()));
+                    assert!(
+                        (fd - g[k]).abs() < tolerance,
+                        "{rule:?} {weighting:?} p={p}: point {i}, coordinate {k}: gradient {} vs finite difference {fd}",
+                        g[k]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn refinement_never_raises_the_stress() {
+        let (model, target) = instance(2);
+        let params = GmdsParams {
+            n_probe: target.nrows(),
+            n_extremities: 4,
+            n_model_extremities: 8,
+            n_assignments: 8,
+            n_starts: 2,
+            ..GmdsParams::default()
+        };
+        let scale = target.iter().copied().fold(0.0, f64::max);
+        let weight = target.map(|&d| params.weighting.weight(d, scale));
+        let fit = Fit {
+            target: target.view(),
+            weight: weight.view(),
+            cost: Cost { p: 2.0, scale },
+        };
+        let mut solver = Solver::new(&model, fit, params.interpolation);
+        for i in 0..target.nrows() {
+            solver.add(i, model.vertex_point(i));
+        }
+        let mut before = solver.total();
+        for _ in 0..20 {
+            for k in 0..solver.active.len() {
+                solver.improve(solver.active[k]);
+                let now = solver.total();
+                assert!(now <= before * (1.0 + 1e-12), "{now} > {before}");
+                before = now;
+            }
+        }
+        let embedding = embed(target.view(), &model, &params).unwrap();
+        assert!(embedding.stress.is_finite() && embedding.distortion >= 0.0);
+    }
+
+    #[test]
+    fn parameters_out_of_range_are_named() {
+        let bad = GmdsParams {
+            n_starts: 0,
+            ..GmdsParams::default()
+        };
+        let message = bad.check().unwrap_err().to_string();
+        assert!(message.contains("n_starts = 0"), "{message}");
+        let bad = GmdsParams {
+            norm: 1.0,
+            ..GmdsParams::default()
+        };
+        assert!(bad.check().unwrap_err().to_string().contains("norm = 1"));
+    }
 }

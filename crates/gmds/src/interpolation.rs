@@ -131,3 +131,80 @@ impl Model {
         rule.distance(self.edge_sq(point.triangle), point.barycentric, field)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh::SplitMix64;
+    use ndarray::Array2;
+
+    /// A flat grid model with exact Euclidean distances, and random points on it.
+    fn flat(n: usize) -> Model {
+        let mesh = mesh::primitives::grid(n);
+        let p = mesh.positions().to_vec();
+        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
+            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
+        });
+        Model::new(p, mesh.triangles().to_vec(), d).unwrap()
+    }
+
+    fn random_point(model: &Model, rng: &mut SplitMix64) -> SurfacePoint {
+        let t = rng.below(model.triangles().len()) as u32;
+        let (a, b) = (rng.next_f64(), rng.next_f64());
+        let (a, b) = if a + b > 1.0 {
+            (1.0 - a, 1.0 - b)
+        } else {
+            (a, b)
+        };
+        SurfacePoint {
+            triangle: t,
+            barycentric: [1.0 - a - b, a, b],
+        }
+    }
+
+    #[test]
+    fn three_point_is_exact_on_a_flat_mesh_and_bilinear_is_not() {
+        let model = flat(6);
+        let mut rng = SplitMix64::new(7);
+        let mut bilinear_error = 0.0f64;
+        for _ in 0..500 {
+            let (a, b) = (
+                random_point(&model, &mut rng),
+                random_point(&model, &mut rng),
+            );
+            let exact = mesh::vec3::norm(mesh::vec3::sub(model.position(a), model.position(b)));
+            let three = model.distance(a, b, Interpolation::ThreePoint);
+            assert!((three - exact).abs() < 1e-9, "{three} vs {exact}");
+            assert!((model.distance(b, a, Interpolation::ThreePoint) - three).abs() < 1e-9);
+            bilinear_error =
+                bilinear_error.max((model.distance(a, b, Interpolation::Bilinear) - exact).abs());
+        }
+        // Bilinear interpolation's floor: about half an edge (edges here are 1 and √2).
+        assert!(bilinear_error > 0.2, "bilinear error {bilinear_error}");
+    }
+
+    #[test]
+    fn a_point_is_at_distance_zero_from_itself_only_with_three_point() {
+        let model = flat(4);
+        let centroid = SurfacePoint {
+            triangle: 3,
+            barycentric: [1.0 / 3.0; 3],
+        };
+        assert!(model.distance(centroid, centroid, Interpolation::ThreePoint) < 1e-7);
+        assert!(model.distance(centroid, centroid, Interpolation::Bilinear) > 0.3);
+        // At the samples both rules give the matrix entries.
+        let (a, b) = (model.vertex_point(0), model.vertex_point(5));
+        for rule in [Interpolation::ThreePoint, Interpolation::Bilinear] {
+            let d = model.distance(a, b, rule);
+            assert!((d - model.distances()[[0, 5]]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn rule_names_round_trip() {
+        for rule in [Interpolation::ThreePoint, Interpolation::Bilinear] {
+            assert_eq!(Interpolation::from_name(rule.name()), Some(rule));
+        }
+        assert_eq!(Interpolation::from_name("cubic"), None);
+    }
+}

@@ -370,3 +370,97 @@ fn neighbours(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh::SplitMix64;
+
+    fn flat(n: usize) -> Model {
+        let mesh = mesh::primitives::grid(n);
+        let p = mesh.positions().to_vec();
+        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
+            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
+        });
+        Model::new(p, mesh.triangles().to_vec(), d).unwrap()
+    }
+
+    /// The barycentric step that moves a point of triangle t by `(dx, dy)` in the plane.
+    fn step_for(model: &Model, t: u32, dx: f64, dy: f64) -> [f64; 3] {
+        let c = model.corners(t).map(|v| model.positions()[v as usize]);
+        let (e1, e2) = (
+            [c[1][0] - c[0][0], c[1][1] - c[0][1]],
+            [c[2][0] - c[0][0], c[2][1] - c[0][1]],
+        );
+        let det = e1[0] * e2[1] - e1[1] * e2[0];
+        let b1 = (dx * e2[1] - dy * e2[0]) / det;
+        let b2 = (e1[0] * dy - e1[1] * dx) / det;
+        [-b1 - b2, b1, b2]
+    }
+
+    #[test]
+    fn straight_walks_across_a_flat_mesh_end_where_the_plane_says() {
+        let model = flat(8);
+        let mut rng = SplitMix64::new(3);
+        for _ in 0..200 {
+            let start = SurfacePoint {
+                triangle: (rng.below(20) + 30) as u32,
+                barycentric: [0.2, 0.3, 0.5],
+            };
+            let from = model.position(start);
+            let (dx, dy) = (4.0 * rng.next_f64() - 2.0, 4.0 * rng.next_f64() - 2.0);
+            let to = [from[0] + dx, from[1] + dy];
+            if !(0.0..=7.0).contains(&to[0]) || !(0.0..=7.0).contains(&to[1]) {
+                continue;
+            }
+            let end = model.walk(start, step_for(&model, start.triangle, dx, dy));
+            let at = model.position(end);
+            assert!(
+                (at[0] - to[0]).abs() < 1e-9 && (at[1] - to[1]).abs() < 1e-9,
+                "walked to {at:?}, expected {to:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_walk_stops_at_the_boundary() {
+        let model = flat(4);
+        let start = model.vertex_point(5);
+        let end = model.walk(
+            SurfacePoint {
+                triangle: start.triangle,
+                barycentric: [1.0 / 3.0; 3],
+            },
+            step_for(&model, start.triangle, -50.0, 0.0),
+        );
+        assert!(model.position(end)[0].abs() < 1e-9);
+    }
+
+    #[test]
+    fn bad_matrices_are_refused() {
+        let mesh = mesh::primitives::grid(3);
+        let p = mesh.positions().to_vec();
+        let t = mesh.triangles().to_vec();
+        assert!(matches!(
+            Model::new(p.clone(), t.clone(), Array2::zeros((4, 4))),
+            Err(GmdsError::DistanceShape { samples: 9, .. })
+        ));
+        let mut d = Array2::from_elem((9, 9), 1.0);
+        d.diag_mut().fill(0.0);
+        d[[2, 7]] = f64::INFINITY;
+        assert_eq!(
+            Model::new(p.clone(), t.clone(), d).unwrap_err(),
+            GmdsError::BadDistance {
+                i: 2,
+                j: 7,
+                value: f64::INFINITY
+            }
+        );
+        let mut d = Array2::from_elem((9, 9), 1.0);
+        d.diag_mut().fill(0.0);
+        assert_eq!(
+            Model::new(p, Vec::new(), d).unwrap_err(),
+            GmdsError::NoTriangles
+        );
+    }
+}

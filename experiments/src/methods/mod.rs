@@ -11,6 +11,7 @@
 mod d2;
 #[cfg(test)]
 mod echo;
+mod gmds;
 mod icp;
 mod sampling;
 mod shape_dna;
@@ -343,6 +344,7 @@ pub struct Registration {
 pub fn registry() -> Vec<Registration> {
     vec![
         d2::REGISTRATION,
+        gmds::REGISTRATION,
         icp::REGISTRATION,
         shape_dna::REGISTRATION,
         #[cfg(test)]

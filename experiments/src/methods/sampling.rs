@@ -167,3 +167,100 @@ pub fn farthest_points(
     cache.put("farthest-point", &key, &out.finish())?;
     Ok(samples)
 }
+
+/// A shape's sample mesh with the geodesic distances between its samples on the full surface:
+/// the per-shape work of GMDS (and of any method that embeds into a sampled surface). Methods
+/// that describe shapes by it share one cache entry per shape and sampling: their cache kind is
+/// [`SAMPLED_SURFACE_KIND`] and their key [`sampled_surface_key`].
+#[derive(Debug, Clone)]
+pub struct SampledSurface {
+    /// The full-mesh vertex of each sample, in farthest-point order.
+    pub samples: Vec<usize>,
+    /// Sample positions.
+    pub positions: Vec<[f64; 3]>,
+    /// The sample mesh's triangles.
+    pub triangles: Vec<[u32; 3]>,
+    /// The sample graph's edges.
+    pub edges: Vec<[u32; 2]>,
+    /// `n × n` geodesic distances between the samples (mesh units).
+    pub distances: ndarray::Array2<f64>,
+}
+
+/// The cache kind of [`SampledSurface`] descriptions.
+pub const SAMPLED_SURFACE_KIND: &str = "sampled-surface";
+
+/// The cache key of a [`SampledSurface`] (besides the shape).
+pub fn sampled_surface_key(params: &geodesic::FarthestPointParams) -> String {
+    format!("sampled-surface v1 {}", params.sample_mesh_key())
+}
+
+impl SampledSurface {
+    /// The sample mesh of `params` and its distance matrix, by `params.geodesic` on the full
+    /// mesh.
+    pub fn new(shape: &Shape, params: &geodesic::FarthestPointParams) -> Self {
+        let sample_mesh = params.sample_mesh(&shape.mesh);
+        let solver = params.geodesic.solver(&shape.mesh);
+        let distances = geodesic::sample_distance_matrix(solver.as_ref(), &sample_mesh.samples);
+        Self {
+            samples: sample_mesh.samples,
+            positions: sample_mesh.positions,
+            triangles: sample_mesh.triangles,
+            edges: sample_mesh.edges,
+            distances: distances.values,
+        }
+    }
+
+    /// Writes a surface for the cache from its parts (methods keep them in their own types).
+    pub fn encode_parts(
+        samples: &[usize],
+        positions: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        edges: &[[u32; 2]],
+        distances: ndarray::ArrayView2<f64>,
+        out: &mut Encoder,
+    ) {
+        let triangles: Vec<usize> = triangles.iter().flatten().map(|&v| v as usize).collect();
+        let edges: Vec<usize> = edges.iter().flatten().map(|&v| v as usize).collect();
+        let values: Vec<f64> = distances.iter().copied().collect();
+        out.usizes(samples)
+            .points(positions)
+            .usizes(&triangles)
+            .usizes(&edges)
+            .f64s(&values);
+    }
+
+    /// Reads a cached surface; `None` unless it is whole and consistent.
+    pub fn decode(input: &mut Decoder) -> Option<Self> {
+        let samples = input.usizes()?;
+        let positions = input.points()?;
+        let triangles = input.usizes()?;
+        let edges = input.usizes()?;
+        let values = input.f64s()?;
+        let n = samples.len();
+        let sound = n > 0
+            && positions.len() == n
+            && triangles.len() % 3 == 0
+            && edges.len() % 2 == 0
+            && triangles.iter().chain(&edges).all(|&v| v < n)
+            && values.len() == n * n
+            && values.iter().all(|d| d.is_finite() && *d >= 0.0);
+        if !sound {
+            return None;
+        }
+        let triangles = triangles
+            .chunks(3)
+            .map(|t| [t[0] as u32, t[1] as u32, t[2] as u32])
+            .collect();
+        let edges = edges
+            .chunks(2)
+            .map(|e| [e[0] as u32, e[1] as u32])
+            .collect();
+        Some(Self {
+            samples,
+            positions,
+            triangles,
+            edges,
+            distances: ndarray::Array2::from_shape_vec((n, n), values).ok()?,
+        })
+    }
+}

@@ -1,0 +1,323 @@
+//! `kind = "gmds"`: the intrinsic distance, Gromov–Hausdorff by generalized MDS (the paper's
+//! eqs. 11–14): each shape's probe (its first `n_probe` farthest-point samples) embedded into
+//! the other's sample mesh of `n_samples` points, both ways, with the cross term of eq. 13.
+//! Symmetric: one comparison per pair computes both directions.
+
+use anyhow::{Result, anyhow, bail};
+use serde::{Deserialize, Serialize};
+
+use super::sampling::{
+    SAMPLED_SURFACE_KIND, SampledSurface, Sampling, SamplingKeys, SamplingRule, sampled_surface_key,
+};
+use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
+use crate::codec::{Decoder, Encoder};
+use crate::config::GeodesicConfig;
+use crate::dataset::Shape;
+use crate::pairwise::Record;
+use crate::store::Cache;
+
+pub const REGISTRATION: Registration = Registration {
+    kind: "gmds",
+    parse,
+};
+
+/// The entry's keys.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Keys {
+    /// `"sample-mesh"` (the only rule: the model is a sample mesh).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sampling: Option<SamplingRule>,
+    /// Model samples per shape (the paper: 1000).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_samples: Option<usize>,
+    /// The solver of the sampling and of the distances.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    geodesic: Option<GeodesicConfig>,
+    /// Probe points per shape (the paper: 100).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_probe: Option<usize>,
+    /// `"three-point"` or `"bilinear"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    interpolation: Option<String>,
+    /// The exponent p of the distortion (2 to 64).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    norm: Option<f64>,
+    /// `"sammon"` or `"uniform"` weights of the stress.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    weighting: Option<String>,
+    /// Include dis(φ, ψ) of eq. 13.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cross_term: Option<bool>,
+    /// Probe extremities matched by the start search.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_extremities: Option<usize>,
+    /// Model extremities they may go to.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_model_extremities: Option<usize>,
+    /// Assignments of extremities kept and scored.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_assignments: Option<usize>,
+    /// Starts refined per direction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_starts: Option<usize>,
+    /// Most sweeps per refinement.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_iterations: Option<usize>,
+    /// Relative stress decrease of a sweep below which it has converged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tolerance: Option<f64>,
+}
+
+struct Gmds {
+    name: String,
+    sampling: geodesic::FarthestPointParams,
+    params: gmds::GmdsParams,
+}
+
+fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configured>> {
+    let keys: Keys = parse_keys(keys, &[])?;
+    let Sampling::SampleMesh(sampling) = Sampling::from_keys(
+        SamplingKeys {
+            rule: keys.sampling,
+            n_samples: keys.n_samples,
+            geodesic: keys.geodesic,
+        },
+        &[SamplingRule::SampleMesh],
+        Some(geodesic::FarthestPointParams::default().n_samples),
+    )?
+    else {
+        unreachable!("only sample-mesh is allowed")
+    };
+    let d = gmds::GmdsParams::default();
+    let interpolation = match &keys.interpolation {
+        None => d.interpolation,
+        Some(name) => gmds::Interpolation::from_name(name).ok_or_else(|| {
+            anyhow!("interpolation = \"{name}\": expected \"three-point\" or \"bilinear\"")
+        })?,
+    };
+    let weighting = match &keys.weighting {
+        None => d.weighting,
+        Some(name) => gmds::Weighting::from_name(name)
+            .ok_or_else(|| anyhow!("weighting = \"{name}\": expected \"sammon\" or \"uniform\""))?,
+    };
+    let params = gmds::GmdsParams {
+        n_probe: keys.n_probe.unwrap_or(d.n_probe),
+        interpolation,
+        norm: keys.norm.unwrap_or(d.norm),
+        weighting,
+        cross_term: keys.cross_term.unwrap_or(d.cross_term),
+        n_extremities: keys.n_extremities.unwrap_or(d.n_extremities),
+        n_model_extremities: keys.n_model_extremities.unwrap_or(d.n_model_extremities),
+        n_assignments: keys.n_assignments.unwrap_or(d.n_assignments),
+        n_starts: keys.n_starts.unwrap_or(d.n_starts),
+        max_iterations: keys.max_iterations.unwrap_or(d.max_iterations),
+        tolerance: keys.tolerance.unwrap_or(d.tolerance),
+    };
+    params.check()?;
+    if params.n_probe > sampling.n_samples {
+        bail!(
+            "n_probe = {} is more than n_samples = {}: the probe is the first n_probe of the model's samples",
+            params.n_probe,
+            sampling.n_samples
+        );
+    }
+    if params.n_model_extremities > sampling.n_samples {
+        bail!(
+            "n_model_extremities = {} is more than n_samples = {}",
+            params.n_model_extremities,
+            sampling.n_samples
+        );
+    }
+    Ok(Box::new(Gmds {
+        name: name.to_string(),
+        sampling,
+        params,
+    }))
+}
+
+/// What GMDS keeps of a pair (i, j): the distance and both embeddings, i's probe into j's
+/// model (`forward`) and j's into i's (`backward`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GmdsRecord {
+    /// `½ max{dis φ, dis ψ, dis(φ, ψ)}`.
+    pub value: f64,
+    /// φ.
+    pub forward: gmds::Embedding,
+    /// ψ.
+    pub backward: gmds::Embedding,
+    /// dis(φ, ψ), when configured.
+    pub cross: Option<f64>,
+}
+
+fn encode_embedding(e: &gmds::Embedding, out: &mut Encoder) {
+    out.usize(e.points.len());
+    for p in &e.points {
+        out.usize(p.triangle as usize);
+        for &b in &p.barycentric {
+            out.f64(b);
+        }
+    }
+    out.f64(e.stress)
+        .f64(e.distortion)
+        .usize(e.iterations)
+        .bool(e.converged)
+        .usize(e.start);
+}
+
+fn decode_embedding(input: &mut Decoder) -> Option<gmds::Embedding> {
+    let n = input.usize()?;
+    if n > 1 << 24 {
+        return None;
+    }
+    let mut points = Vec::with_capacity(n);
+    for _ in 0..n {
+        let triangle = u32::try_from(input.usize()?).ok()?;
+        let barycentric = [input.f64()?, input.f64()?, input.f64()?];
+        points.push(gmds::SurfacePoint {
+            triangle,
+            barycentric,
+        });
+    }
+    Some(gmds::Embedding {
+        points,
+        stress: input.f64()?,
+        distortion: input.f64()?,
+        iterations: input.usize()?,
+        converged: input.bool()?,
+        start: input.usize()?,
+    })
+}
+
+impl Record for GmdsRecord {
+    fn distance(&self) -> f64 {
+        self.value
+    }
+    fn converged(&self) -> bool {
+        self.forward.converged && self.backward.converged
+    }
+    fn encode(&self, out: &mut Encoder) {
+        out.f64(self.value);
+        encode_embedding(&self.forward, out);
+        encode_embedding(&self.backward, out);
+        out.bool(self.cross.is_some())
+            .f64(self.cross.unwrap_or(0.0));
+    }
+    fn decode(input: &mut Decoder) -> Option<Self> {
+        let value = input.f64()?;
+        let forward = decode_embedding(input)?;
+        let backward = decode_embedding(input)?;
+        let has_cross = input.bool()?;
+        let cross = input.f64()?;
+        Some(Self {
+            value,
+            forward,
+            backward,
+            cross: has_cross.then_some(cross),
+        })
+    }
+}
+
+/// A shape as GMDS sees it: its model, and what the shared sampled-surface entry holds besides
+/// (kept so that the entry GMDS writes serves other methods of the same sampling).
+pub struct GmdsShape {
+    samples: Vec<usize>,
+    edges: Vec<[u32; 2]>,
+    model: gmds::Model,
+}
+
+fn shape_of(surface: SampledSurface) -> Result<GmdsShape> {
+    let SampledSurface {
+        samples,
+        positions,
+        triangles,
+        edges,
+        distances,
+    } = surface;
+    Ok(GmdsShape {
+        samples,
+        edges,
+        model: gmds::Model::new(positions, triangles, distances)?,
+    })
+}
+
+impl Method for Gmds {
+    type Description = GmdsShape;
+    type Record = GmdsRecord;
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "gmds"
+    }
+    fn resolved(&self) -> toml::Table {
+        let p = &self.params;
+        keys_table(&Keys {
+            sampling: Some(SamplingRule::SampleMesh),
+            n_samples: Some(self.sampling.n_samples),
+            geodesic: Some(GeodesicConfig::from_method(self.sampling.geodesic)),
+            n_probe: Some(p.n_probe),
+            interpolation: Some(p.interpolation.name().to_string()),
+            norm: Some(p.norm),
+            weighting: Some(p.weighting.name().to_string()),
+            cross_term: Some(p.cross_term),
+            n_extremities: Some(p.n_extremities),
+            n_model_extremities: Some(p.n_model_extremities),
+            n_assignments: Some(p.n_assignments),
+            n_starts: Some(p.n_starts),
+            max_iterations: Some(p.max_iterations),
+            tolerance: Some(p.tolerance),
+        })
+    }
+    fn cache_kind(&self) -> &'static str {
+        SAMPLED_SURFACE_KIND
+    }
+    fn describe_key(&self) -> String {
+        sampled_surface_key(&self.sampling)
+    }
+    fn compare_key(&self) -> String {
+        format!("gmds v1 {:?}", self.params)
+    }
+    fn is_symmetric(&self) -> bool {
+        true
+    }
+    fn symmetrization(&self) -> eval::Symmetrization {
+        // Symmetric by construction (both directions in one record).
+        eval::Symmetrization::Max
+    }
+    fn describe(&self, shape: &Shape, _cache: &Cache) -> Result<Self::Description> {
+        shape_of(SampledSurface::new(shape, &self.sampling))
+    }
+    fn encode_description(&self, shape: &Self::Description, out: &mut Encoder) {
+        SampledSurface::encode_parts(
+            &shape.samples,
+            shape.model.positions(),
+            shape.model.triangles(),
+            &shape.edges,
+            shape.model.distances(),
+            out,
+        );
+    }
+    fn decode_description(&self, input: &mut Decoder) -> Option<Self::Description> {
+        let surface = SampledSurface::decode(input)?;
+        (surface.samples.len() >= self.params.n_probe)
+            .then(|| shape_of(surface).ok())
+            .flatten()
+    }
+    fn compare(
+        &self,
+        a: &Self::Description,
+        b: &Self::Description,
+        _pair: (usize, usize),
+        _inputs: &Inputs,
+    ) -> Result<GmdsRecord> {
+        let result = gmds::intrinsic_distance(&a.model, &b.model, &self.params)?;
+        Ok(GmdsRecord {
+            value: result.distance,
+            forward: result.forward,
+            backward: result.backward,
+            cross: result.cross,
+        })
+    }
+}
