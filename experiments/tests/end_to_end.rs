@@ -54,8 +54,8 @@ n_samples = 120
 n_eigenvalues = 10
 [[methods]]
 kind = "gmds"
-n_samples = 120
-n_probe = 30
+n_samples = 100
+n_probe = 25
 [output]
 formats = ["png"]
 "#;
@@ -156,7 +156,7 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     // The summary's EERs are those of the written matrices, and every method separates the
     // generated classes far better than chance.
     let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
-    for name in ["d2", "d2-fps", "icp", "shape-dna", "shape-dna-120"] {
+    for name in ["d2", "d2-fps", "icp", "shape-dna", "shape-dna-120", "gmds"] {
         let row: Vec<&str> = summary
             .lines()
             .find(|l| l.starts_with(&format!("{name},")))
@@ -367,6 +367,17 @@ fn config_errors_name_the_key() {
     assert!(
         stray_geodesic.contains("geodesic") && stray_geodesic.contains("farthest-point"),
         "{stray_geodesic}"
+    );
+    let too_many_probes = run_err(&TINY.replace("n_probe = 25", "n_probe = 200"));
+    assert!(
+        too_many_probes.contains("n_probe = 200") && too_many_probes.contains("n_samples = 100"),
+        "{too_many_probes}"
+    );
+    let bad_rule =
+        run_err(&TINY.replace("n_probe = 25", "n_probe = 25\ninterpolation = \"cubic\""));
+    assert!(
+        bad_rule.contains("cubic") && bad_rule.contains("three-point"),
+        "{bad_rule}"
     );
     let stray_key = run_err(&TINY.replace("n_samples = 150", "n_samples = 150\nn_bins = 3"));
     assert!(

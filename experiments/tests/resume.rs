@@ -162,6 +162,10 @@ name = "shape-dna-60"
 sampling = "sample-mesh"
 n_samples = 60
 n_eigenvalues = 6
+[[methods]]
+kind = "gmds"
+n_samples = 60
+n_probe = 15
 [output]
 plots = false
 "#;
@@ -234,6 +238,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
             "icp-samples",
             "mesh",
             "pairs",
+            "sampled-surface",
             "shape-dna",
             "weld"
         ],

@@ -36,6 +36,10 @@ fn main() {
     let Some(data) = testdata::data_dir("gmds bench") else {
         return;
     };
+    if std::env::var_os("GMDS_BENCH_INTERPOLATION_ONLY").is_some() {
+        interpolation_errors(&data);
+        return;
+    }
     let only: Option<Vec<String>> = std::env::var("GMDS_BENCH_CLASSES")
         .ok()
         .map(|s| s.split(',').map(str::to_string).collect());
@@ -156,6 +160,145 @@ fn main() {
             median(&direction_ms),
             median(&pair_ms)
         );
+    }
+    interpolation_errors(&data);
+}
+
+/// The interpolation error against fast marching from the interior point: on a coarse surface
+/// (the 1000-sample mesh of david0 taken as the surface itself, so that its vertex distances
+/// are exact fast marching on it), pairs of random interior points are inserted as vertices
+/// (each splits its triangle into three) and fast marching from one gives the distance to the
+/// other; each rule interpolates the same distance from the vertex matrix.
+fn interpolation_errors(data: &std::path::Path) {
+    use geodesic::{
+        DistanceSolver, FarthestPointParams, FastMarching, Stop, sample_distance_matrix,
+    };
+    use gmds::{Interpolation, Model, SurfacePoint};
+    use mesh::{Mesh, SplitMix64};
+    let (full, _) = mesh::read_mesh(
+        &data.join("tosca/david0.off"),
+        &mesh::RepairOptions::default(),
+    )
+    .unwrap();
+    let coarse = FarthestPointParams::default()
+        .sample_mesh(&full)
+        .to_mesh()
+        .unwrap();
+    let n = coarse.n_vertices();
+    let all: Vec<usize> = (0..n).collect();
+    let distances = sample_distance_matrix(&FastMarching::new(&coarse), &all);
+    let model = Model::new(
+        coarse.positions().to_vec(),
+        coarse.triangles().to_vec(),
+        distances.values,
+    )
+    .unwrap();
+    let edge = {
+        let e = coarse.edges();
+        e.iter()
+            .map(|&[a, b]| {
+                mesh::vec3::norm(mesh::vec3::sub(
+                    coarse.position(a as usize),
+                    coarse.position(b as usize),
+                ))
+            })
+            .sum::<f64>()
+            / e.len() as f64
+    };
+    let mut rng = SplitMix64::new(1);
+    let mut point = |t: usize| {
+        let (a, b) = (0.05 + 0.9 * rng.next_f64(), 0.05 + 0.9 * rng.next_f64());
+        let (a, b) = if a + b > 0.95 {
+            (0.95 - a.min(0.9), 0.95 - b.min(0.9))
+        } else {
+            (a, b)
+        };
+        let (a, b) = (a.max(0.02), b.max(0.02));
+        SurfacePoint {
+            triangle: t as u32,
+            barycentric: [1.0 - a - b, a, b],
+        }
+    };
+    println!();
+    println!(
+        "| pairs of interior points | rule | mean abs. error (edges) | mean relative error | max abs. error (edges) |"
+    );
+    println!("|---|---|---|---|---|");
+    let adjacency = coarse.vertex_adjacency();
+    for near in [false, true] {
+        let mut errors = [(0.0, 0.0, 0.0f64); 2];
+        let mut count = 0;
+        let mut pick = SplitMix64::new(if near { 3 } else { 2 });
+        while count < 200 {
+            let t1 = pick.below(coarse.n_triangles());
+            let t2 = if near {
+                // A triangle sharing a corner with t1.
+                let v = coarse.triangles()[t1][0] as usize;
+                let w = adjacency.of(v)[pick.below(adjacency.of(v).len())] as usize;
+                match (0..coarse.n_triangles()).find(|&t| {
+                    t != t1
+                        && coarse.triangles()[t].contains(&(w as u32))
+                        && coarse.triangles()[t].contains(&(v as u32))
+                }) {
+                    Some(t) => t,
+                    None => continue,
+                }
+            } else {
+                pick.below(coarse.n_triangles())
+            };
+            if t1 == t2 {
+                continue;
+            }
+            let (p1, p2) = (point(t1), point(t2));
+            // Insert both points as vertices.
+            let mut positions = coarse.positions().to_vec();
+            let mut triangles: Vec<[u32; 3]> = Vec::new();
+            for (t, tri) in coarse.triangles().iter().enumerate() {
+                let p = if t == t1 {
+                    Some(p1)
+                } else if t == t2 {
+                    Some(p2)
+                } else {
+                    None
+                };
+                match p {
+                    None => triangles.push(*tri),
+                    Some(p) => {
+                        let c = positions.len() as u32;
+                        positions.push(model.position(p));
+                        triangles.push([tri[0], tri[1], c]);
+                        triangles.push([tri[1], tri[2], c]);
+                        triangles.push([tri[2], tri[0], c]);
+                    }
+                }
+            }
+            let split = Mesh::new(positions, triangles).unwrap();
+            let (s1, s2) = (n, n + 1);
+            let truth = FastMarching::new(&split).distances(&[s1], &Stop::at_targets(&[s2]))[s2];
+            for (k, rule) in [Interpolation::ThreePoint, Interpolation::Bilinear]
+                .into_iter()
+                .enumerate()
+            {
+                let e = (model.distance(p1, p2, rule) - truth).abs();
+                errors[k].0 += e / edge;
+                errors[k].1 += e / truth;
+                errors[k].2 = errors[k].2.max(e / edge);
+            }
+            count += 1;
+        }
+        for (k, rule) in ["three-point (default)", "bilinear"].iter().enumerate() {
+            println!(
+                "| {} | {rule} | {:.3} | {:.2}% | {:.3} |",
+                if near {
+                    "in neighbouring triangles"
+                } else {
+                    "anywhere"
+                },
+                errors[k].0 / count as f64,
+                100.0 * errors[k].1 / count as f64,
+                errors[k].2
+            );
+        }
     }
 }
 

@@ -238,11 +238,14 @@ pub fn embed(
         |a, b| target[[a, b]],
         |_| true,
     );
+    // A model with fewer extremities than asked (a tiny one) matches as many as it has.
+    let probe_extremities =
+        &probe_extremities[..probe_extremities.len().min(model_extremities.len())];
     let candidates = starts(
         model,
         fit,
         &StartSearch {
-            probe: &probe_extremities,
+            probe: probe_extremities,
             model: &model_extremities,
             n_assignments: params.n_assignments,
             n_starts: params.n_starts,
@@ -757,7 +760,7 @@ impl<'a> Solver<'a> {
         ];
         let beta = solve(full).or_else(|| solve(gauss_newton))?;
         let slope = g[0] * beta[0] + g[1] * beta[1];
-        if !(slope < 0.0) || !beta.iter().all(|x| x.is_finite()) {
+        if slope.is_nan() || slope >= 0.0 || !beta.iter().all(|x| x.is_finite()) {
             return None;
         }
         Some(([-beta[0] - beta[1], beta[0], beta[1]], slope))
