@@ -296,8 +296,8 @@ fn cold_runs_on_one_and_two_threads_write_identical_distances() {
     }
     assert_eq!(
         runs[0].len(),
-        12,
-        "CSV and NPY of 5 matrices and of ICP's directed one"
+        14,
+        "CSV and NPY of 6 matrices and of ICP's directed one"
     );
     assert_eq!(runs[0], runs[1]);
 }

@@ -138,6 +138,8 @@ seed = 2
 kind = "files"
 [[dataset.sources]]
 glob = "*.off"
+[preprocess]
+components = "keep-largest"
 [welding]
 max_gap = 0.1
 [[methods]]

@@ -8,7 +8,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use gmds::{GmdsParams, intrinsic_distance};
+use gmds::GmdsParams;
 use rayon::prelude::*;
 
 const POSES: [(&str, &str); 9] = [
@@ -51,23 +51,8 @@ fn main() {
         ),
     ];
     let n = shapes.len();
-    let pairs: Vec<(usize, usize)> = (0..n)
-        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-        .collect();
     for (label, params) in variants {
-        let values: Vec<f64> = pairs
-            .par_iter()
-            .map(|&(i, j)| {
-                intrinsic_distance(&shapes[i].model, &shapes[j].model, &params)
-                    .unwrap()
-                    .distance
-            })
-            .collect();
-        let mut m = vec![vec![0.0; n]; n];
-        for (&(i, j), &v) in pairs.iter().zip(&values) {
-            m[i][j] = v;
-            m[j][i] = v;
-        }
+        let m = common::distance_matrix(&shapes, &params);
         println!("{label}:");
         let mut separated = 0;
         for k in 0..POSES.len() {

@@ -99,7 +99,7 @@ fn inverse(
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
                 .expect("probe points")
                 .0;
-            from.vertex_point(nearest)
+            from.sample_point(nearest)
         })
         .collect()
 }

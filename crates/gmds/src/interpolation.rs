@@ -136,17 +136,8 @@ impl Model {
 mod tests {
     use super::*;
     use mesh::SplitMix64;
-    use ndarray::Array2;
 
-    /// A flat grid model with exact Euclidean distances, and random points on it.
-    fn flat(n: usize) -> Model {
-        let mesh = mesh::primitives::grid(n);
-        let p = mesh.positions().to_vec();
-        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
-            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
-        });
-        Model::new(p, mesh.triangles().to_vec(), d).unwrap()
-    }
+    use crate::model::tests::flat;
 
     fn random_point(model: &Model, rng: &mut SplitMix64) -> SurfacePoint {
         let t = rng.below(model.triangles().len()) as u32;

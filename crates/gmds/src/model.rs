@@ -154,6 +154,20 @@ impl Model {
         &self.fan[self.fan_start[v]..self.fan_start[v + 1]]
     }
 
+    /// Sample `v` as a surface point, or, where `v` is in no triangle (an isolated sample of a
+    /// coarse or welded sample mesh), the nearest sample that is.
+    pub fn sample_point(&self, v: usize) -> SurfacePoint {
+        if self.is_in_triangle(v) {
+            return self.vertex_point(v);
+        }
+        let row = self.distances.row(v);
+        let nearest = (0..self.n_vertices())
+            .filter(|&w| self.is_in_triangle(w))
+            .min_by(|&a, &b| row[a].total_cmp(&row[b]).then(a.cmp(&b)))
+            .expect("a model has triangles");
+        self.vertex_point(nearest)
+    }
+
     /// Sample `v` as a surface point (in the first triangle of its fan).
     ///
     /// # Panics
@@ -372,11 +386,12 @@ fn neighbours(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use mesh::SplitMix64;
 
-    fn flat(n: usize) -> Model {
+    /// A flat `n × n` grid model with exact Euclidean distances.
+    pub(crate) fn flat(n: usize) -> Model {
         let mesh = mesh::primitives::grid(n);
         let p = mesh.positions().to_vec();
         let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {

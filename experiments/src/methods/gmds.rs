@@ -287,7 +287,15 @@ impl Method for Gmds {
         eval::Symmetrization::Max
     }
     fn describe(&self, shape: &Shape, _cache: &Cache) -> Result<Self::Description> {
-        shape_of(SampledSurface::new(shape, &self.sampling))
+        let surface = SampledSurface::new(shape, &self.sampling);
+        let found = surface.samples.len();
+        if found < self.params.n_probe {
+            bail!(
+                "its sample mesh has {found} samples (farthest-point sampling covers the component of vertex 0 only), fewer than n_probe = {}: set [preprocess] components = \"keep-largest\" or lower n_probe",
+                self.params.n_probe
+            );
+        }
+        shape_of(surface)
     }
     fn encode_description(&self, shape: &Self::Description, out: &mut Encoder) {
         SampledSurface::encode_parts(

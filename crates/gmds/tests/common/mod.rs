@@ -5,8 +5,9 @@
 use std::path::Path;
 
 use geodesic::{DistanceSolver, FarthestPointParams, FastMarching, Stop, sample_distance_matrix};
-use gmds::{Embedding, Interpolation, Model};
+use gmds::{Embedding, GmdsParams, Interpolation, Model, intrinsic_distance};
 use mesh::{Mesh, RepairOptions, read_mesh};
+use rayon::prelude::*;
 
 /// A shape prepared for GMDS, with what the scoring needs.
 pub struct Prepared {
@@ -145,7 +146,29 @@ pub fn truth_points(model_shape: &Prepared, truth: &[u32]) -> Vec<gmds::SurfaceP
         .map(|&f| {
             let v = model_shape.mesh_vertex[f as usize].expect("vertex kept") as usize;
             let sample = model_shape.nearest_sample[v] as usize;
-            model_shape.model.vertex_point(sample)
+            model_shape.model.sample_point(sample)
         })
         .collect()
+}
+
+/// The symmetric matrix of GMDS distances between `shapes`, pairs in parallel.
+pub fn distance_matrix(shapes: &[Prepared], params: &GmdsParams) -> Vec<Vec<f64>> {
+    let n = shapes.len();
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .collect();
+    let values: Vec<f64> = pairs
+        .par_iter()
+        .map(|&(i, j)| {
+            intrinsic_distance(&shapes[i].model, &shapes[j].model, params)
+                .unwrap()
+                .distance
+        })
+        .collect();
+    let mut d = vec![vec![0.0; n]; n];
+    for (&(i, j), &v) in pairs.iter().zip(&values) {
+        d[i][j] = v;
+        d[j][i] = v;
+    }
+    d
 }
