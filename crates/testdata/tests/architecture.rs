@@ -13,10 +13,19 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("eval", &[]),
     ("descriptors", &["mesh"]),
     ("icp", &["mesh"]),
+    ("gmds", &["mesh", "geodesic"]),
     ("testdata", &[]),
     (
         "tisim",
-        &["mesh", "geodesic", "datasets", "descriptors", "eval", "icp"],
+        &[
+            "mesh",
+            "geodesic",
+            "datasets",
+            "descriptors",
+            "eval",
+            "icp",
+            "gmds",
+        ],
     ),
 ];
 
