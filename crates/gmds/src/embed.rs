@@ -11,9 +11,9 @@
 //! keeps the curvature of each distance only where it majorises (residual > 0, as SMACOF does),
 //! walked along a straight line across edges into the unfolded neighbouring triangles, and
 //! halved until the point's own stress decreases (Armijo), so the total stress never rises. A
-//! point on a sample tries its step in every triangle around it, so it cannot be trapped there.
-//! Discrete moves alternate with the continuous ones: each point may jump to the sample that
-//! minimises its stress.
+//! point on a sample takes its step in the triangle of its fan that the step points into (every
+//! fan triangle where none does), so it cannot be trapped there. Discrete moves alternate with
+//! the continuous ones: each point may jump to the sample that minimises its stress.
 //!
 //! Local minima decide GMDS (left–right flips, swapped limbs): starts come from intrinsic
 //! information only ([`crate::start`]: the shapes' extremities matched by a pruned exhaustive
@@ -58,19 +58,21 @@ pub struct GmdsParams {
     pub n_assignments: usize,
     /// Starts refined (the best scored), per direction.
     pub n_starts: usize,
-    /// Most sweeps (each moves every point once) per level.
+    /// Most sweeps (each moves every point once) per round of continuous moves.
     pub max_iterations: usize,
-    /// Relative stress decrease of a sweep below which a level has converged.
+    /// Relative stress decrease of a sweep below which a round has converged.
     pub tolerance: f64,
 }
 
 impl Default for GmdsParams {
-    /// The paper's 100 probe points; three-point interpolation (its error floor is far below
-    /// bilinear's, see the crate docs); p = 2, the norm the GMDS papers minimise (p large is
-    /// noisier: one misplaced point decides it); the cross term on, as eq. 12 has it. Eight
-    /// starts cover the extremities of a body (hands, feet, head, tail) and their mirror images;
-    /// two go on to the fine level, where the coarse ranking is seldom wrong by more. Twenty
-    /// coarse points are the first farthest-point samples, enough to pin down limbs.
+    /// The paper's 100 probe points; three-point interpolation (half bilinear's error on short
+    /// distances, see the crate docs); p = 2, the norm the GMDS papers minimise (p large is
+    /// noisier: one misplaced point decides it); Sammon weights (see the module docs); the
+    /// cross term on, as eq. 12 has it. Six probe extremities are the tips of a body (four
+    /// limbs, head, tail); twelve model extremities leave room for points that the model's
+    /// farthest-point order takes before a tip (ears, elbows). 32 assignments keep each one's
+    /// mirror image and the near-ties between limbs; four of them are refined, which keeps a
+    /// direction under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`).
     fn default() -> Self {
         Self {
             n_probe: 100,
