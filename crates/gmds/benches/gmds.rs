@@ -4,7 +4,11 @@
 //!
 //! `cargo bench -p gmds` (needs the shared data: `$TISIM_DATA_DIR`, else `../shared/data`).
 //! `GMDS_BENCH_CLASSES=cat,dog` limits the classes; `GMDS_BENCH_PAIRS=3` sets the pairs per
-//! class.
+//! class. `GMDS_BENCH_DIAG=1` also refines each embedding from the true correspondence (how far
+//! the stress minimum drifts from it); `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`,
+//! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS` and `GMDS_STARTS` override the defaults (the
+//! comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table
+//! alone.
 #![allow(clippy::print_stdout, missing_docs)]
 
 #[path = "../tests/common/mod.rs"]
@@ -99,11 +103,14 @@ fn main() {
             let t = Instant::now();
             single.install(|| intrinsic_distance(&x.model, &y.model, &params).unwrap());
             class_pair.push(t.elapsed().as_secs_f64() * 1e3);
-            let error = common::mean_error(y, &e, &probe).min(common::mean_error(y, &e, &mirror));
+            let (plain, mirrored_error) = (
+                common::mean_error(y, &e, &probe),
+                common::mean_error(y, &e, &mirror),
+            );
+            let error = plain.min(mirrored_error);
             errors.push(100.0 * error);
             if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
-                let mirrored =
-                    common::mean_error(y, &e, &mirror) < common::mean_error(y, &e, &probe);
+                let mirrored = mirrored_error < plain;
                 let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
                 let placed = gmds::Embedding {
                     points: truth.clone(),

@@ -215,9 +215,12 @@ pub fn embed(
         },
     };
     let probe_first = most_eccentric(target, |_| true);
-    let probe_extremities = farthest_order(
+    // The coarsest probe points, twice as many as the extremities matched: the first
+    // `n_extremities` are matched, and all of them may swap places (the pairs whose exchange
+    // a single-point move cannot make, at a cost quadratic in their number).
+    let swappable = farthest_order(
         n,
-        params.n_extremities,
+        2 * params.n_extremities,
         probe_first,
         |a, b| target[[a, b]],
         |_| true,
@@ -231,18 +234,12 @@ pub fn embed(
         |a, b| d[[a, b]],
         |v| model.is_in_triangle(v),
     );
-    // Swaps are tried among the coarsest points (twice the extremities matched): the pairs
-    // whose exchange a single-point move cannot make, at a cost quadratic in their number.
-    let swappable = farthest_order(
-        n,
-        2 * params.n_extremities,
-        probe_first,
-        |a, b| target[[a, b]],
-        |_| true,
-    );
     // A model with fewer extremities than asked (a tiny one) matches as many as it has.
-    let probe_extremities =
-        &probe_extremities[..probe_extremities.len().min(model_extremities.len())];
+    let n_matched = params
+        .n_extremities
+        .min(swappable.len())
+        .min(model_extremities.len());
+    let probe_extremities = &swappable[..n_matched];
     let candidates = starts(
         model,
         fit,
