@@ -56,6 +56,12 @@ n_eigenvalues = 10
 kind = "gmds"
 n_samples = 100
 n_probe = 25
+[[methods]]
+kind = "joint"
+n_samples = 100
+n_probe = 25
+lambdas = [1.0, 10.0]
+init = ["identity", "icp", "gmds"]
 [output]
 formats = ["png"]
 "#;
@@ -156,7 +162,15 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     // The summary's EERs are those of the written matrices, and every method separates the
     // generated classes far better than chance.
     let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
-    for name in ["d2", "d2-fps", "icp", "shape-dna", "shape-dna-120", "gmds"] {
+    for name in [
+        "d2",
+        "d2-fps",
+        "icp",
+        "shape-dna",
+        "shape-dna-120",
+        "gmds",
+        "joint",
+    ] {
         let row: Vec<&str> = summary
             .lines()
             .find(|l| l.starts_with(&format!("{name},")))
@@ -233,7 +247,7 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
             .collect()
     };
     for (name, total, computed, cached) in pairs(&manifest(&folder)) {
-        let expected = if name == "icp" {
+        let expected = if name == "icp" || name == "joint" {
             n * (n - 1)
         } else {
             n * (n - 1) / 2
@@ -296,8 +310,8 @@ fn cold_runs_on_one_and_two_threads_write_identical_distances() {
     }
     assert_eq!(
         runs[0].len(),
-        14,
-        "CSV and NPY of 6 matrices and of ICP's directed one"
+        18,
+        "CSV and NPY of 7 matrices and of the directed ones of ICP and the joint distance"
     );
     assert_eq!(runs[0], runs[1]);
 }
@@ -378,6 +392,22 @@ fn config_errors_name_the_key() {
     assert!(
         bad_rule.contains("cubic") && bad_rule.contains("three-point"),
         "{bad_rule}"
+    );
+    let unfit_init = run_err(&TINY.replace(
+        "init = [\"identity\", \"icp\", \"gmds\"]",
+        "init = [\"d2\"]",
+    ));
+    assert!(
+        unfit_init.contains("init = \"d2\"") && unfit_init.contains("is a d2 method"),
+        "{unfit_init}"
+    );
+    let other_samples = run_err(&TINY.replace(
+        "n_samples = 100\nn_probe = 25\nlambdas",
+        "n_samples = 90\nn_probe = 25\nlambdas",
+    ));
+    assert!(
+        other_samples.contains("init = \"gmds\": its n_samples is 100"),
+        "{other_samples}"
     );
     let stray_key = run_err(&TINY.replace("n_samples = 150", "n_samples = 150\nn_bins = 3"));
     assert!(

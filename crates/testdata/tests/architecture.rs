@@ -14,6 +14,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("descriptors", &["mesh"]),
     ("icp", &["mesh"]),
     ("gmds", &["mesh", "geodesic"]),
+    ("joint", &["mesh"]),
     ("testdata", &[]),
     (
         "tisim",
@@ -25,6 +26,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "eval",
             "icp",
             "gmds",
+            "joint",
         ],
     ),
 ];

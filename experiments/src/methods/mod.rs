@@ -13,6 +13,7 @@ mod d2;
 mod echo;
 mod gmds;
 mod icp;
+mod joint;
 mod sampling;
 mod shape_dna;
 
@@ -100,15 +101,12 @@ pub struct Inputs {
 #[derive(Clone)]
 struct Finished {
     run_key: String,
-    // Read by methods that build on others (the joint distance on ICP or GMDS; until they land,
-    // by the tests' `echo` method only).
-    #[cfg_attr(not(test), allow(dead_code))]
     records: Arc<dyn Any + Send + Sync>,
+    resolved: toml::Table,
 }
 
 impl Inputs {
     /// The records of the method called `name`, as the type its module keeps.
-    #[cfg_attr(not(test), allow(dead_code))]
     pub fn records<R: Record>(&self, name: &str) -> Result<&PairRecords<R>> {
         let finished = self
             .done
@@ -120,12 +118,23 @@ impl Inputs {
             .ok_or_else(|| anyhow!("method '{name}' keeps records of another type"))
     }
 
-    fn add(&mut self, name: &str, computed: &Computed) {
+    /// The resolved keys of the method called `name` (every default written out), so that a
+    /// method can check that another's sampling matches its own.
+    pub fn resolved(&self, name: &str) -> Result<&toml::Table> {
+        Ok(&self
+            .done
+            .get(name)
+            .ok_or_else(|| anyhow!("method '{name}' has not run"))?
+            .resolved)
+    }
+
+    fn add(&mut self, method: &dyn Configured, computed: &Computed) {
         self.done.insert(
-            name.to_string(),
+            method.name().to_string(),
             Finished {
                 run_key: computed.run_key.clone(),
                 records: computed.records.clone(),
+                resolved: method.resolved(),
             },
         );
     }
@@ -346,6 +355,7 @@ pub fn registry() -> Vec<Registration> {
         d2::REGISTRATION,
         gmds::REGISTRATION,
         icp::REGISTRATION,
+        joint::REGISTRATION,
         shape_dna::REGISTRATION,
         #[cfg(test)]
         echo::REGISTRATION,
@@ -502,7 +512,7 @@ pub fn run_all(plan: &Plan, context: &RunContext) -> Vec<Result<Computed>> {
             Err(anyhow!("it needs {}, which failed", missing.join(", ")))
         };
         if let Ok(computed) = &outcome {
-            inputs.add(method.name(), computed);
+            inputs.add(method.as_ref(), computed);
         }
         outcomes[k] = Some(outcome);
     }

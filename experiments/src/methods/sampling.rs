@@ -194,6 +194,21 @@ pub fn sampled_surface_key(params: &geodesic::FarthestPointParams) -> String {
     format!("sampled-surface v1 {}", params.sample_mesh_key())
 }
 
+/// The [`SampledSurface`] of `params` for `shape` if a method of the same sampling has cached
+/// it (GMDS does), read back as [`describe_all`](super::describe_all) writes it.
+pub fn cached_sampled_surface(
+    shape: &Shape,
+    params: &geodesic::FarthestPointParams,
+    cache: &Cache,
+) -> Option<SampledSurface> {
+    let key = sha256_hex(format!("{}|{}", shape.hash, sampled_surface_key(params)).as_bytes());
+    cache.get(SAMPLED_SURFACE_KIND, &key, |bytes| {
+        let mut input = Decoder::new(bytes);
+        let surface = SampledSurface::decode(&mut input)?;
+        input.finish(surface)
+    })
+}
+
 impl SampledSurface {
     /// The sample mesh of `params` and its distance matrix, by `params.geodesic` on the full
     /// mesh.

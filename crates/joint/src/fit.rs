@@ -1,0 +1,402 @@
+//! The iteration of section 4.3: fix the closest points Y*(Z) and the shortest paths 𝓘(Z),
+//! decrease σ of eq. 30 by nonlinear conjugate gradients or L-BFGS (argmin's), repeat until Z
+//! stops moving.
+
+use std::time::{Duration, Instant};
+
+use argmin::core::{CostFunction, Error, Executor, Gradient};
+use argmin::solver::conjugategradient::NonlinearConjugateGradient;
+use argmin::solver::conjugategradient::beta::PolakRibierePlus;
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::LBFGS;
+
+use crate::cost::{
+    InnerProblem, IntrinsicTerm, Linearisation, Terms, flatten, linearise, unflatten,
+};
+use crate::error::JointError;
+use crate::model::{ClosestPoint, Model};
+use crate::probe::Probe;
+
+/// The minimiser of the inner problem (step 3 of section 4.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solver {
+    /// Nonlinear conjugate gradients (Polak–Ribière+, More–Thuente line search with c₂ = 0.1):
+    /// the paper's choice, and the default.
+    ConjugateGradient,
+    /// L-BFGS (memory 7, More–Thuente line search with c₂ = 0.9).
+    Lbfgs,
+}
+
+impl Solver {
+    /// The config name: `"conjugate-gradient"` or `"lbfgs"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Solver::ConjugateGradient => "conjugate-gradient",
+            Solver::Lbfgs => "lbfgs",
+        }
+    }
+}
+
+/// How one fit runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointParams {
+    /// Which intrinsic term (default the global one of eq. 24).
+    pub intrinsic: IntrinsicTerm,
+    /// How y* is found (default the exact closest point on the model's triangles).
+    pub closest: ClosestPoint,
+    /// The inner minimiser.
+    pub solver: Solver,
+    /// Most outer iterations (updates of Y* and 𝓘) per λ.
+    pub max_outer: usize,
+    /// Most solver iterations per outer iteration.
+    pub max_inner: usize,
+    /// Stop when the RMS change of Z in an outer iteration is below this share of the probe's
+    /// diameter.
+    pub tolerance: f64,
+    /// Accept a new Z only if the true cost (with Y* and 𝓘 recomputed there) fell, halving the
+    /// step up to four times otherwise (the paper's optional safeguard; on by default because
+    /// the true cost rose in about 40% of outer iterations without it in the prototype). Off,
+    /// every step is taken as in the paper and the best iterate is returned.
+    pub safeguard: bool,
+}
+
+impl Default for JointParams {
+    fn default() -> Self {
+        Self {
+            intrinsic: IntrinsicTerm::Global,
+            closest: ClosestPoint::Surface,
+            solver: Solver::ConjugateGradient,
+            max_outer: 30,
+            max_inner: 10,
+            tolerance: 1e-4,
+            safeguard: true,
+        }
+    }
+}
+
+impl JointParams {
+    /// Checks every field's range.
+    pub fn check(&self) -> Result<(), JointError> {
+        let bad = |name, value: String, expected| {
+            Err(JointError::Parameter {
+                name,
+                value,
+                expected,
+            })
+        };
+        if self.max_outer == 0 {
+            return bad("max_outer", "0".into(), "at least 1");
+        }
+        if self.max_inner == 0 {
+            return bad("max_inner", "0".into(), "at least 1");
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return bad(
+                "tolerance",
+                self.tolerance.to_string(),
+                "a finite number ≥ 0",
+            );
+        }
+        if let ClosestPoint::InverseDistance { k } = self.closest
+            && k == 0
+        {
+            return bad("k", "0".into(), "at least 1 nearest point");
+        }
+        Ok(())
+    }
+}
+
+/// Where a fit's time went.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FitProfile {
+    /// All-pairs Dijkstra on the deformed probe (step 2 of section 4.3).
+    pub shortest_paths: Duration,
+    /// Closest points on the model (step 1).
+    pub closest_points: Duration,
+    /// The inner solver (step 3: path-tensor products and line searches).
+    pub inner: Duration,
+    /// Evaluations of σ and its gradient by the inner solver.
+    pub evaluations: usize,
+}
+
+impl FitProfile {
+    fn add(&mut self, fixed: &Linearisation) {
+        self.shortest_paths += fixed.paths_time;
+        self.closest_points += fixed.closest_time;
+    }
+
+    /// The sum of two profiles.
+    pub fn plus(&self, other: &FitProfile) -> FitProfile {
+        FitProfile {
+            shortest_paths: self.shortest_paths + other.shortest_paths,
+            closest_points: self.closest_points + other.closest_points,
+            inner: self.inner + other.inner,
+            evaluations: self.evaluations + other.evaluations,
+        }
+    }
+}
+
+/// The result of fitting the probe to the model at one λ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// The deformed probe Z (N points, mesh units).
+    pub z: Vec<[f64; 3]>,
+    /// The true d_int and d_ext at Z (mesh units squared).
+    pub terms: Terms,
+    /// Outer iterations run.
+    pub outer_iterations: usize,
+    /// Whether Z stopped moving (or no step lowered the true cost) within `max_outer`.
+    pub converged: bool,
+    /// Where the time went.
+    pub profile: FitProfile,
+}
+
+/// A borrowed problem, so that the best point survives a solver that stops with an error.
+struct Shared<'p, 'a>(&'p InnerProblem<'a>);
+
+impl CostFunction for Shared<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, z: &Vec<f64>) -> Result<f64, Error> {
+        self.0.cost(z)
+    }
+}
+
+impl Gradient for Shared<'_, '_> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, z: &Vec<f64>) -> Result<Vec<f64>, Error> {
+        self.0.gradient(z)
+    }
+}
+
+/// Step 3: a Z that decreases σ of eq. 30 from `z` (or `z` itself if none is found).
+fn inner_step(
+    probe: &Probe,
+    fixed: &Linearisation,
+    lambda: f64,
+    z: &[[f64; 3]],
+    params: &JointParams,
+    profile: &mut FitProfile,
+) -> Vec<[f64; 3]> {
+    let started = Instant::now();
+    let problem = InnerProblem::new(probe, fixed, lambda, params.intrinsic);
+    let start = flatten(z);
+    let (cost, _) = problem.evaluate(&start);
+    let iterations = params.max_inner as u64;
+    // An error (a line search that finds no decrease: z is already a minimum) leaves the best
+    // point the solver evaluated, which `best` holds.
+    let _ = match params.solver {
+        Solver::ConjugateGradient => {
+            let search = MoreThuenteLineSearch::new()
+                .with_c(1e-4, 0.1)
+                .expect("valid constants");
+            let solver = NonlinearConjugateGradient::new(search, PolakRibierePlus::new())
+                .restart_iters(3 * probe.n_points() as u64);
+            Executor::new(Shared(&problem), solver)
+                .configure(|state| state.param(start).max_iters(iterations))
+                .timer(false)
+                .run()
+                .map(|_| ())
+        }
+        Solver::Lbfgs => {
+            let search = MoreThuenteLineSearch::new()
+                .with_c(1e-4, 0.9)
+                .expect("valid constants");
+            let solver = LBFGS::new(search, 7);
+            Executor::new(Shared(&problem), solver)
+                .configure(|state| state.param(start).max_iters(iterations))
+                .timer(false)
+                .run()
+                .map(|_| ())
+        }
+    };
+    profile.evaluations += problem.evaluations.get();
+    let best = problem.best.into_inner();
+    profile.inner += started.elapsed();
+    if best.0 < cost {
+        unflatten(&best.1)
+    } else {
+        z.to_vec()
+    }
+}
+
+/// Fits the probe to the model at `lambda` from the start `z` (N points): the iteration of
+/// section 4.3. Returns the iterate of least true cost.
+pub fn fit(
+    probe: &Probe,
+    model: &Model,
+    z: &[[f64; 3]],
+    lambda: f64,
+    params: &JointParams,
+) -> Result<Fit, JointError> {
+    params.check()?;
+    check_start(probe, z)?;
+    if !(lambda.is_finite() && lambda >= 0.0) {
+        return Err(JointError::Parameter {
+            name: "lambda",
+            value: lambda.to_string(),
+            expected: "a finite number ≥ 0",
+        });
+    }
+    let relinearise = |z: &[[f64; 3]]| linearise(probe, model, params.closest, params.intrinsic, z);
+    let mut profile = FitProfile::default();
+    let mut relinearise = |z: &[[f64; 3]]| {
+        let fixed = relinearise(z);
+        profile.add(&fixed);
+        fixed
+    };
+    let mut z = z.to_vec();
+    let mut here = relinearise(&z);
+    let mut best = (here.terms, z.clone());
+    let tolerance = params.tolerance * probe.diameter();
+    let mut converged = false;
+    let mut outer_iterations = 0;
+    let mut inner_profile = FitProfile::default();
+    while outer_iterations < params.max_outer {
+        outer_iterations += 1;
+        let mut next = inner_step(probe, &here, lambda, &z, params, &mut inner_profile);
+        let mut there = relinearise(&next);
+        if params.safeguard {
+            let mut halvings = 0;
+            while there.terms.cost(lambda) >= here.terms.cost(lambda) && halvings < 4 {
+                halvings += 1;
+                next = z
+                    .iter()
+                    .zip(&next)
+                    .map(|(a, b)| std::array::from_fn(|m| 0.5 * (a[m] + b[m])))
+                    .collect();
+                there = relinearise(&next);
+            }
+            if there.terms.cost(lambda) >= here.terms.cost(lambda) {
+                converged = true;
+                break;
+            }
+        }
+        let moved = rms_change(&z, &next);
+        z = next;
+        here = there;
+        if here.terms.cost(lambda) < best.0.cost(lambda) {
+            best = (here.terms, z.clone());
+        }
+        if moved <= tolerance {
+            converged = true;
+            break;
+        }
+    }
+    Ok(Fit {
+        z: best.1,
+        terms: best.0,
+        outer_iterations,
+        converged,
+        profile: profile.plus(&inner_profile),
+    })
+}
+
+/// The true d_int and d_ext of `z` (shortest paths and closest points computed at `z`).
+pub fn terms(
+    probe: &Probe,
+    model: &Model,
+    z: &[[f64; 3]],
+    params: &JointParams,
+) -> Result<Terms, JointError> {
+    check_start(probe, z)?;
+    Ok(linearise(probe, model, params.closest, params.intrinsic, z).terms)
+}
+
+pub(crate) fn check_start(probe: &Probe, z: &[[f64; 3]]) -> Result<(), JointError> {
+    if z.len() != probe.n_points() {
+        return Err(JointError::StartSize {
+            given: z.len(),
+            expected: probe.n_points(),
+        });
+    }
+    if let Some(index) = z.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+        return Err(JointError::NotFinite {
+            what: "start point",
+            index,
+        });
+    }
+    Ok(())
+}
+
+fn rms_change(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    let sum: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).map(|m| (p[m] - q[m]) * (p[m] - q[m])).sum::<f64>())
+        .sum();
+    (sum / a.len() as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::probe::tests::grid;
+
+    /// A plane at height `h` over the grid.
+    fn plane(h: f64) -> Model {
+        let points = vec![
+            [-10.0, -10.0, h],
+            [20.0, -10.0, h],
+            [20.0, 20.0, h],
+            [-10.0, 20.0, h],
+        ];
+        Model::new(points, vec![[0, 1, 2], [0, 2, 3]]).expect("sound")
+    }
+
+    #[test]
+    fn the_probe_fits_itself_at_zero_cost() {
+        let probe = grid(5);
+        let model = Model::new(probe.positions().to_vec(), probe.triangles().to_vec()).unwrap();
+        for solver in [Solver::ConjugateGradient, Solver::Lbfgs] {
+            let params = JointParams {
+                solver,
+                ..JointParams::default()
+            };
+            let fit = fit(&probe, &model, probe.positions(), 1.0, &params).unwrap();
+            assert_eq!(fit.terms.intrinsic, 0.0);
+            assert_eq!(fit.terms.extrinsic, 0.0);
+            assert!(fit.converged);
+        }
+    }
+
+    /// A flat probe one unit below a parallel plane: any λ moves it up rigidly, all the way,
+    /// since translation costs no stretch.
+    #[test]
+    fn a_rigid_translation_is_found_at_every_lambda() {
+        let probe = grid(5);
+        let model = plane(1.0);
+        for lambda in [0.01, 1.0, 100.0] {
+            for solver in [Solver::ConjugateGradient, Solver::Lbfgs] {
+                let params = JointParams {
+                    solver,
+                    ..JointParams::default()
+                };
+                let fit = fit(&probe, &model, probe.positions(), lambda, &params).unwrap();
+                assert!(
+                    fit.terms.extrinsic < 1e-6,
+                    "{lambda} {solver:?}: {:?}",
+                    fit.terms
+                );
+                assert!(
+                    fit.terms.intrinsic < 1e-8,
+                    "{lambda} {solver:?}: {:?}",
+                    fit.terms
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bad_starts_and_parameters_are_refused() {
+        let probe = grid(3);
+        let model = plane(0.0);
+        let d = JointParams::default();
+        assert!(fit(&probe, &model, &[[0.0; 3]; 2], 1.0, &d).is_err());
+        assert!(fit(&probe, &model, probe.positions(), -1.0, &d).is_err());
+        let zero = JointParams { max_inner: 0, ..d };
+        let err = fit(&probe, &model, probe.positions(), 1.0, &zero).unwrap_err();
+        assert!(err.to_string().contains("max_inner"), "{err}");
+    }
+}

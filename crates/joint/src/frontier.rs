@@ -1,0 +1,172 @@
+//! The Pareto frontier of sections 3.1–3.2: the fit at each λ of a sweep, warm-started from
+//! the previous λ (continuation), from every start; the scalar distances computed from it.
+
+use crate::cost::Terms;
+use crate::error::JointError;
+use crate::fit::{FitProfile, JointParams, check_start, fit};
+use crate::model::Model;
+use crate::probe::Probe;
+
+/// The default sweep: 13 values of λ (as the paper's Fig. 7), spaced evenly in log λ from
+/// 10⁻² to 10², so λ = 1 (a unit of stretch weighs as much as a unit of misfit: both terms
+/// are mean squared lengths) is the middle one.
+pub fn default_lambdas() -> Vec<f64> {
+    (0..13).map(|k| 10f64.powf(-2.0 + k as f64 / 3.0)).collect()
+}
+
+/// One point of the frontier: the best fit at one λ over the starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontierPoint {
+    /// λ.
+    pub lambda: f64,
+    /// d_int and d_ext (mesh units squared).
+    pub terms: Terms,
+    /// Which start won.
+    pub start: usize,
+    /// Outer iterations of the winning fit.
+    pub outer_iterations: usize,
+    /// Whether it converged.
+    pub converged: bool,
+    /// The deformed probe.
+    pub z: Vec<[f64; 3]>,
+}
+
+/// A sweep's points (in the order of the λ given) and the scale that makes them dimensionless.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frontier {
+    /// One per λ.
+    pub points: Vec<FrontierPoint>,
+    /// The squared diameter of the probe (mesh units squared): d_int and d_ext divided by it
+    /// are relative squared lengths, the same for a shape and a scaled copy of it.
+    pub scale: f64,
+    /// Where the time of all fits went, and how many fits and outer iterations there were.
+    pub profile: FitProfile,
+    /// Fits run (starts × λ values).
+    pub fits: usize,
+    /// Outer iterations over all fits.
+    pub outer_iterations: usize,
+}
+
+impl Frontier {
+    /// `(d_int, d_ext) / scale` of every point.
+    pub fn normalized(&self) -> Vec<(f64, f64)> {
+        self.points
+            .iter()
+            .map(|p| {
+                (
+                    p.terms.intrinsic / self.scale,
+                    p.terms.extrinsic / self.scale,
+                )
+            })
+            .collect()
+    }
+
+    /// The points no other point dominates (lower or equal in both terms, lower in one),
+    /// normalised, by increasing d_int (so decreasing d_ext); duplicates kept once.
+    pub fn non_dominated(&self) -> Vec<(f64, f64)> {
+        non_dominated(&self.normalized())
+    }
+}
+
+/// The non-dominated subset of `points`, by increasing first coordinate.
+pub fn non_dominated(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut sorted = points.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut kept: Vec<(f64, f64)> = Vec::new();
+    for p in sorted {
+        if kept.last().is_none_or(|last| p.1 < last.1) {
+            kept.push(p);
+        }
+    }
+    kept
+}
+
+/// The frontier over `lambdas` (each ≥ 0, in the order given; an increasing sweep is the
+/// continuation the paper's closing paragraph suggests): from each start, each λ starts from
+/// the previous λ's fit; at each λ the start of least `d_int + λ d_ext` wins.
+pub fn frontier(
+    probe: &Probe,
+    model: &Model,
+    starts: &[Vec<[f64; 3]>],
+    lambdas: &[f64],
+    params: &JointParams,
+) -> Result<Frontier, JointError> {
+    if starts.is_empty() {
+        return Err(JointError::Empty("the frontier needs at least one start"));
+    }
+    if lambdas.is_empty() {
+        return Err(JointError::Empty("the frontier needs at least one λ"));
+    }
+    for start in starts {
+        check_start(probe, start)?;
+    }
+    let mut points: Vec<Option<FrontierPoint>> = vec![None; lambdas.len()];
+    let mut profile = FitProfile::default();
+    let mut outer_iterations = 0;
+    for (s, start) in starts.iter().enumerate() {
+        let mut z = start.clone();
+        for (k, &lambda) in lambdas.iter().enumerate() {
+            let fitted = fit(probe, model, &z, lambda, params)?;
+            profile = profile.plus(&fitted.profile);
+            outer_iterations += fitted.outer_iterations;
+            let better = points[k]
+                .as_ref()
+                .is_none_or(|p| fitted.terms.cost(lambda) < p.terms.cost(lambda));
+            if better {
+                points[k] = Some(FrontierPoint {
+                    lambda,
+                    terms: fitted.terms,
+                    start: s,
+                    outer_iterations: fitted.outer_iterations,
+                    converged: fitted.converged,
+                    z: fitted.z.clone(),
+                });
+            }
+            z = fitted.z;
+        }
+    }
+    let diameter = probe.diameter();
+    Ok(Frontier {
+        points: points
+            .into_iter()
+            .map(|p| p.expect("every λ fitted"))
+            .collect(),
+        scale: if diameter > 0.0 {
+            diameter * diameter
+        } else {
+            1.0
+        },
+        profile,
+        fits: starts.len() * lambdas.len(),
+        outer_iterations,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dominated_points_are_dropped() {
+        let points = [
+            (0.0, 5.0),
+            (1.0, 3.0),
+            (1.5, 3.5),
+            (2.0, 1.0),
+            (2.0, 1.0),
+            (3.0, 1.0),
+        ];
+        assert_eq!(
+            non_dominated(&points),
+            vec![(0.0, 5.0), (1.0, 3.0), (2.0, 1.0)]
+        );
+    }
+
+    #[test]
+    fn the_default_sweep_has_lambda_one_in_the_middle() {
+        let l = default_lambdas();
+        assert_eq!(l.len(), 13);
+        assert!((l[6] - 1.0).abs() < 1e-12);
+        assert!((l[0] - 0.01).abs() < 1e-15 && (l[12] - 100.0).abs() < 1e-9);
+    }
+}

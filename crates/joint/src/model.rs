@@ -1,0 +1,316 @@
+//! The model Ŷ: its sample points and the triangles between them, prepared for the closest-point
+//! queries of the extrinsic term (eqs. 28–29).
+
+use kiddo::{KdTree, SquaredEuclidean};
+use mesh::vec3;
+
+use crate::error::JointError;
+
+/// How y*_i, the model point that z_i is pulled towards, is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ClosestPoint {
+    /// The exact closest point on the model's triangles (default): d(z_i, Ŷ) of eq. 19 is the
+    /// distance to the discretised surface, which this is.
+    Surface,
+    /// The paper's rule (section 4.2): the average of the `k` nearest model points weighted in
+    /// inverse proportion to their distance. It collapses onto single samples as z_i nears one,
+    /// so d_ext then measures the distance to M points rather than to the surface.
+    InverseDistance {
+        /// Nearest points averaged (at least 1).
+        k: usize,
+    },
+}
+
+impl ClosestPoint {
+    /// The config name: `"surface"` or `"inverse-distance"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ClosestPoint::Surface => "surface",
+            ClosestPoint::InverseDistance { .. } => "inverse-distance",
+        }
+    }
+}
+
+#[derive(Debug)]
+/// A model surface: M points and their triangles, with k-d trees of the points and of the
+/// triangles' centres.
+pub struct Model {
+    points: Vec<[f64; 3]>,
+    triangles: Vec<[u32; 3]>,
+    point_tree: KdTree<f64, 3>,
+    /// Triangles no larger than `small_radius` around their centre, by centre.
+    small_tree: KdTree<f64, 3>,
+    small_radius: f64,
+    /// The rest (long bridges, slivers): tested on every query.
+    large: Vec<u32>,
+}
+
+impl Model {
+    /// A model of `points` (mesh units) and `triangles` (indices into `points`; at least one).
+    pub fn new(points: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Self, JointError> {
+        if triangles.is_empty() {
+            return Err(JointError::Empty("the model has no triangles"));
+        }
+        let n = points.len();
+        if let Some(index) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+            return Err(JointError::NotFinite {
+                what: "model point",
+                index,
+            });
+        }
+        if let Some(&v) = triangles.iter().flatten().find(|&&v| v as usize >= n) {
+            return Err(JointError::Index {
+                what: "model's triangles",
+                index: v as usize,
+                n_points: n,
+            });
+        }
+        let mut on_surface = vec![false; n];
+        let mut point_tree = KdTree::new();
+        for &v in triangles.iter().flatten() {
+            if !on_surface[v as usize] {
+                on_surface[v as usize] = true;
+                point_tree.add(&points[v as usize], v as u64);
+            }
+        }
+        let spheres: Vec<([f64; 3], f64)> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| points[v as usize]);
+                let centre = vec3::scale(vec3::add(vec3::add(a, b), c), 1.0 / 3.0);
+                let radius = [a, b, c]
+                    .iter()
+                    .map(|&p| vec3::distance(p, centre))
+                    .fold(0.0, f64::max);
+                (centre, radius)
+            })
+            .collect();
+        // Triangles up to four times the median size go in the tree; a sample mesh has few
+        // larger ones (bridges of welds, slivers), and testing those always keeps queries exact
+        // without widening every search to the largest triangle.
+        let mut radii: Vec<f64> = spheres.iter().map(|s| s.1).collect();
+        radii.sort_by(f64::total_cmp);
+        let small_radius = 4.0 * radii[radii.len() / 2];
+        let mut small_tree = KdTree::new();
+        let mut large = Vec::new();
+        for (t, (centre, radius)) in spheres.iter().enumerate() {
+            if *radius <= small_radius {
+                small_tree.add(centre, t as u64);
+            } else {
+                large.push(t as u32);
+            }
+        }
+        Ok(Self {
+            points,
+            triangles,
+            point_tree,
+            small_tree,
+            small_radius,
+            large,
+        })
+    }
+
+    /// The model's points, M.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+
+    /// Its triangles.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// y* for the point `z` by `rule`.
+    pub fn closest(&self, z: [f64; 3], rule: ClosestPoint) -> [f64; 3] {
+        match rule {
+            ClosestPoint::Surface => self.closest_on_surface(z),
+            ClosestPoint::InverseDistance { k } => self.inverse_distance_average(z, k),
+        }
+    }
+
+    fn closest_on_surface(&self, z: [f64; 3]) -> [f64; 3] {
+        // A surface point (the nearest vertex) bounds the distance; every triangle that could
+        // hold a nearer point has its centre within that bound plus its own radius.
+        let nearest = self.point_tree.nearest_one::<SquaredEuclidean>(&z);
+        let mut best = self.points[nearest.item as usize];
+        let mut best_d2 = nearest.distance;
+        let reach = best_d2.sqrt() + self.small_radius;
+        let candidates = self
+            .small_tree
+            .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
+        let triangles = candidates
+            .iter()
+            .map(|c| c.item as usize)
+            .chain(self.large.iter().map(|&t| t as usize));
+        for t in triangles {
+            let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
+            let q = closest_on_triangle(z, a, b, c);
+            let d2 = vec3::dot(vec3::sub(q, z), vec3::sub(q, z));
+            if d2 < best_d2 {
+                best_d2 = d2;
+                best = q;
+            }
+        }
+        best
+    }
+
+    fn inverse_distance_average(&self, z: [f64; 3], k: usize) -> [f64; 3] {
+        let nearest = self.point_tree.nearest_n::<SquaredEuclidean>(&z, k.max(1));
+        let mut sum = [0.0; 3];
+        let mut weights = 0.0;
+        for found in &nearest {
+            let p = self.points[found.item as usize];
+            let d = found.distance.sqrt();
+            if d == 0.0 {
+                return p;
+            }
+            sum = vec3::add(sum, vec3::scale(p, 1.0 / d));
+            weights += 1.0 / d;
+        }
+        vec3::scale(sum, 1.0 / weights)
+    }
+}
+
+/// The point of triangle `abc` closest to `p` (by the triangle's Voronoi regions: vertices,
+/// edges, interior).
+pub fn closest_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
+    use vec3::{add, dot, scale, sub};
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let ap = sub(p, a);
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = sub(p, b);
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return add(a, scale(ab, d1 / (d1 - d3)));
+    }
+    let cp = sub(p, c);
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return add(a, scale(ac, d2 / (d2 - d6)));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+    }
+    let denominator = va + vb + vc;
+    if denominator <= 0.0 {
+        // A degenerate triangle: the nearest of its corners.
+        return [a, b, c]
+            .into_iter()
+            .min_by(|x, y| vec3::distance(*x, p).total_cmp(&vec3::distance(*y, p)))
+            .expect("three corners");
+    }
+    let v = vb / denominator;
+    let w = vc / denominator;
+    add(a, add(scale(ab, v), scale(ac, w)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh::SplitMix64;
+
+    /// Slow oracle: the closest point over a dense grid of barycentric points.
+    fn sampled_closest(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+        let k = 200;
+        let mut best = f64::INFINITY;
+        for i in 0..=k {
+            for j in 0..=k - i {
+                let (u, v) = (i as f64 / k as f64, j as f64 / k as f64);
+                let q = vec3::add(
+                    a,
+                    vec3::add(
+                        vec3::scale(vec3::sub(b, a), u),
+                        vec3::scale(vec3::sub(c, a), v),
+                    ),
+                );
+                best = best.min(vec3::distance(p, q));
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn closest_on_triangle_matches_a_dense_scan() {
+        let mut rng = SplitMix64::new(7);
+        let mut point = || {
+            [
+                rng.next_f64() * 2.0 - 1.0,
+                rng.next_f64() * 2.0 - 1.0,
+                rng.next_f64() * 2.0 - 1.0,
+            ]
+        };
+        for _ in 0..200 {
+            let (a, b, c, p) = (point(), point(), point(), point());
+            let exact = vec3::distance(p, closest_on_triangle(p, a, b, c));
+            let scanned = sampled_closest(p, a, b, c);
+            assert!(exact <= scanned + 1e-12, "{exact} > {scanned}");
+            assert!(scanned - exact < 0.02, "{exact} vs {scanned}");
+        }
+    }
+
+    #[test]
+    fn surface_queries_match_a_linear_scan() {
+        // A bumpy 12 × 12 height field with one long triangle across it (a weld's bridge).
+        let mut rng = SplitMix64::new(3);
+        let k = 12;
+        let mut points = Vec::new();
+        for y in 0..k {
+            for x in 0..k {
+                points.push([x as f64, y as f64, 0.3 * rng.next_f64()]);
+            }
+        }
+        let id = |x: usize, y: usize| (y * k + x) as u32;
+        let mut triangles = Vec::new();
+        for y in 0..k - 1 {
+            for x in 0..k - 1 {
+                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+            }
+        }
+        triangles.push([id(0, 0), id(k - 1, 0), id(0, k - 1)]);
+        let model = Model::new(points.clone(), triangles.clone()).expect("sound");
+        assert_eq!(model.large.len(), 1);
+        for _ in 0..300 {
+            let z = [
+                rng.next_f64() * 14.0 - 1.0,
+                rng.next_f64() * 14.0 - 1.0,
+                rng.next_f64() * 4.0 - 2.0,
+            ];
+            let fast = vec3::distance(z, model.closest(z, ClosestPoint::Surface));
+            let slow = triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|v| points[v as usize]);
+                    vec3::distance(z, closest_on_triangle(z, a, b, c))
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!((fast - slow).abs() < 1e-12, "{fast} vs {slow}");
+        }
+        // The paper's rule lands on a sample when z sits on it.
+        let on = model.closest(points[30], ClosestPoint::InverseDistance { k: 4 });
+        assert_eq!(on, points[30]);
+    }
+
+    #[test]
+    fn bad_models_are_refused() {
+        assert!(Model::new(vec![[0.0; 3]], vec![]).is_err());
+        let err = Model::new(vec![[0.0; 3]; 3], vec![[0, 1, 5]]).unwrap_err();
+        assert!(err.to_string().contains("point 5"), "{err}");
+    }
+}

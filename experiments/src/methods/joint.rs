@@ -1,0 +1,693 @@
+//! `kind = "joint"`: the paper's joint intrinsic–extrinsic distance (sections 3–4): each
+//! shape's probe (its first `n_probe` farthest-point samples, with its own sample mesh's edges)
+//! deformed to fit the other shape's sample mesh of `n_samples` points, over a sweep of λ; the
+//! frontier is the pair's record and a scalarisation of it the distance. Asymmetric: d(i, j)
+//! fits shape i to shape j.
+//!
+//! Starts (`init`): `"identity"` (Z = X, the paper's simplest), or the name of an ICP method of
+//! the config (Z = X after the rigid motion ICP found for the pair) or of a GMDS method (Z =
+//! the points of the model that GMDS embedded the probe at). Several starts are all swept; at
+//! each λ the one of least cost wins.
+
+use anyhow::{Context, Result, anyhow, bail};
+use serde::{Deserialize, Serialize};
+
+use super::gmds::GmdsRecord;
+use super::icp::IcpRecord;
+use super::sampling::{Sampling, SamplingKeys, SamplingRule, cached_sampled_surface};
+use super::{Configured, Inputs, Method, Need, Registration, keys_table, parse_keys};
+use crate::codec::{Decoder, Encoder};
+use crate::config::{GeodesicConfig, SymmetrizeConfig};
+use crate::dataset::Shape;
+use crate::pairwise::Record;
+use crate::store::Cache;
+
+pub const REGISTRATION: Registration = Registration {
+    kind: "joint",
+    parse,
+};
+
+/// The start that needs no other method.
+const IDENTITY: &str = "identity";
+
+/// The entry's keys.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Keys {
+    /// `"sample-mesh"` (the only rule).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sampling: Option<SamplingRule>,
+    /// Model samples per shape (the paper: 1000).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_samples: Option<usize>,
+    /// The solver of the sampling (and of `reference = "fast-marching"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    geodesic: Option<GeodesicConfig>,
+    /// Probe points per shape (the paper: 100).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_probe: Option<usize>,
+    /// D_X̂: `"graph"` (Dijkstra on the probe's edges) or `"fast-marching"` (on the surface).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference: Option<ReferenceKind>,
+    /// The sweep (each ≥ 0; swept in the order given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lambdas: Option<Vec<f64>>,
+    /// `"lambda-norm"`, `"area"`, `"equal"`, `"fixed-intrinsic"` or `"utopia"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scalarization: Option<ScalarizationKind>,
+    /// λ of `lambda-norm`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scalar_lambda: Option<f64>,
+    /// ε of `fixed-intrinsic` (relative squared stretch).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    epsilon: Option<f64>,
+    /// `"min"`, `"mean"` or `"max"` of d(i, j) and d(j, i).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    symmetrize: Option<SymmetrizeConfig>,
+    /// Starts: `"identity"` or names of ICP and GMDS methods of this config.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    init: Option<Vec<String>>,
+    /// y*: `"surface"` (exact closest point) or `"inverse-distance"` (the paper's rule).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    closest: Option<ClosestKind>,
+    /// Nearest model points averaged by `inverse-distance`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    closest_k: Option<usize>,
+    /// `"global"` (eq. 24) or `"local"` (eq. 20).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    intrinsic: Option<IntrinsicKind>,
+    /// `"conjugate-gradient"` or `"lbfgs"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    solver: Option<SolverKind>,
+    /// Most outer iterations per λ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_outer: Option<usize>,
+    /// Most solver iterations per outer iteration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_inner: Option<usize>,
+    /// RMS change of Z (share of the probe's diameter) below which a fit has converged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tolerance: Option<f64>,
+    /// Accept only steps that lower the true cost.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    safeguard: Option<bool>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum ReferenceKind {
+    Graph,
+    FastMarching,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum ScalarizationKind {
+    LambdaNorm,
+    Area,
+    Equal,
+    FixedIntrinsic,
+    Utopia,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum ClosestKind {
+    Surface,
+    InverseDistance,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum IntrinsicKind {
+    Global,
+    Local,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum SolverKind {
+    ConjugateGradient,
+    Lbfgs,
+}
+
+/// The λ of the default `lambda-norm`: both terms are mean squared lengths, so λ = 1 weighs a
+/// unit of stretch as a unit of misfit.
+const SCALAR_LAMBDA: f64 = 1.0;
+/// The default ε of `fixed-intrinsic`: a relative squared stretch of 10⁻³ (about 3% of the
+/// probe's diameter, RMS), the order of the geodesic distortion between TOSCA's own poses.
+const EPSILON: f64 = 1e-3;
+/// The inverse-distance rule's default k: the three corners of a triangle around a point.
+const CLOSEST_K: usize = 3;
+
+struct Joint {
+    name: String,
+    sampling: geodesic::FarthestPointParams,
+    n_probe: usize,
+    reference: ReferenceKind,
+    lambdas: Vec<f64>,
+    scalarization: joint::Scalarization,
+    symmetrize: SymmetrizeConfig,
+    init: Vec<String>,
+    params: joint::JointParams,
+}
+
+fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configured>> {
+    let keys: Keys = parse_keys(keys, &[])?;
+    let Sampling::SampleMesh(sampling) = Sampling::from_keys(
+        SamplingKeys {
+            rule: keys.sampling,
+            n_samples: keys.n_samples,
+            geodesic: keys.geodesic,
+        },
+        &[SamplingRule::SampleMesh],
+        Some(geodesic::FarthestPointParams::default().n_samples),
+    )?
+    else {
+        unreachable!("only sample-mesh is allowed")
+    };
+    let n_probe = keys.n_probe.unwrap_or(100);
+    if n_probe < 4 || n_probe > sampling.n_samples {
+        bail!(
+            "n_probe = {n_probe}: the probe needs at least 4 points and at most n_samples = {} (it is the first n_probe of the model's samples)",
+            sampling.n_samples
+        );
+    }
+    let lambdas = keys.lambdas.unwrap_or_else(joint::default_lambdas);
+    if lambdas.is_empty() {
+        bail!("lambdas = []: give at least one λ");
+    }
+    if let Some(l) = lambdas.iter().find(|l| !(l.is_finite() && **l >= 0.0)) {
+        bail!("lambdas: {l} is not a finite λ ≥ 0");
+    }
+    let scalar_lambda = keys.scalar_lambda.unwrap_or(SCALAR_LAMBDA);
+    let epsilon = keys.epsilon.unwrap_or(EPSILON);
+    let kind = keys.scalarization.unwrap_or(ScalarizationKind::LambdaNorm);
+    if keys.scalar_lambda.is_some() && kind != ScalarizationKind::LambdaNorm {
+        bail!("scalar_lambda applies only with scalarization = \"lambda-norm\"");
+    }
+    if keys.epsilon.is_some() && kind != ScalarizationKind::FixedIntrinsic {
+        bail!("epsilon applies only with scalarization = \"fixed-intrinsic\"");
+    }
+    if !(scalar_lambda.is_finite() && scalar_lambda >= 0.0) {
+        bail!("scalar_lambda = {scalar_lambda}: a finite λ ≥ 0");
+    }
+    if !(epsilon.is_finite() && epsilon >= 0.0) {
+        bail!("epsilon = {epsilon}: a finite number ≥ 0");
+    }
+    let scalarization = match kind {
+        ScalarizationKind::LambdaNorm => joint::Scalarization::LambdaNorm(scalar_lambda),
+        ScalarizationKind::Area => joint::Scalarization::Area,
+        ScalarizationKind::Equal => joint::Scalarization::Equal,
+        ScalarizationKind::FixedIntrinsic => joint::Scalarization::FixedIntrinsic(epsilon),
+        ScalarizationKind::Utopia => joint::Scalarization::Utopia,
+    };
+    let init = keys.init.unwrap_or_else(|| vec![IDENTITY.to_string()]);
+    if init.is_empty() {
+        bail!("init = []: give at least one start (\"identity\" or a method's name)");
+    }
+    let mut sorted = init.clone();
+    sorted.sort();
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        bail!("init names \"{}\" twice", w[0]);
+    }
+    let closest_kind = keys.closest.unwrap_or(ClosestKind::Surface);
+    if keys.closest_k.is_some() && closest_kind != ClosestKind::InverseDistance {
+        bail!("closest_k applies only with closest = \"inverse-distance\"");
+    }
+    let d = joint::JointParams::default();
+    let params = joint::JointParams {
+        intrinsic: match keys.intrinsic {
+            Some(IntrinsicKind::Local) => joint::IntrinsicTerm::Local,
+            Some(IntrinsicKind::Global) => joint::IntrinsicTerm::Global,
+            None => d.intrinsic,
+        },
+        closest: match closest_kind {
+            ClosestKind::Surface => joint::ClosestPoint::Surface,
+            ClosestKind::InverseDistance => joint::ClosestPoint::InverseDistance {
+                k: keys.closest_k.unwrap_or(CLOSEST_K),
+            },
+        },
+        solver: match keys.solver {
+            Some(SolverKind::Lbfgs) => joint::Solver::Lbfgs,
+            Some(SolverKind::ConjugateGradient) => joint::Solver::ConjugateGradient,
+            None => d.solver,
+        },
+        max_outer: keys.max_outer.unwrap_or(d.max_outer),
+        max_inner: keys.max_inner.unwrap_or(d.max_inner),
+        tolerance: keys.tolerance.unwrap_or(d.tolerance),
+        safeguard: keys.safeguard.unwrap_or(d.safeguard),
+    };
+    params.check()?;
+    Ok(Box::new(Joint {
+        name: name.to_string(),
+        sampling,
+        n_probe,
+        reference: keys.reference.unwrap_or(ReferenceKind::Graph),
+        lambdas,
+        scalarization,
+        // The smaller of the two directions: a welded probe cannot open its weld to fit the
+        // unwelded model, while the unwelded probe fits the welded model (the glove fits the
+        // hand with glued fingers, section 3), so one direction survives topological noise.
+        symmetrize: keys.symmetrize.unwrap_or(SymmetrizeConfig::Min),
+        init,
+        params,
+    }))
+}
+
+/// One λ of a pair's frontier.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointPoint {
+    /// λ.
+    pub lambda: f64,
+    /// d_int / scale.
+    pub intrinsic: f64,
+    /// d_ext / scale.
+    pub extrinsic: f64,
+    /// Index into `init` of the winning start.
+    pub start: usize,
+    /// Outer iterations of the winning fit.
+    pub outer_iterations: usize,
+    /// Whether it converged.
+    pub converged: bool,
+}
+
+/// What the joint distance keeps of a pair (probe i, model j): the frontier and its scalar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointRecord {
+    /// The configured scalarisation of the frontier.
+    pub value: f64,
+    /// The probe's squared diameter (mesh units squared) that normalises the terms.
+    pub scale: f64,
+    /// One point per λ, in sweep order.
+    pub points: Vec<JointPoint>,
+}
+
+impl Record for JointRecord {
+    fn distance(&self) -> f64 {
+        self.value
+    }
+    fn converged(&self) -> bool {
+        self.points.iter().all(|p| p.converged)
+    }
+    fn encode(&self, out: &mut Encoder) {
+        out.f64(self.value).f64(self.scale).usize(self.points.len());
+        for p in &self.points {
+            out.f64(p.lambda)
+                .f64(p.intrinsic)
+                .f64(p.extrinsic)
+                .usize(p.start)
+                .usize(p.outer_iterations)
+                .bool(p.converged);
+        }
+    }
+    fn decode(input: &mut Decoder) -> Option<Self> {
+        let value = input.f64()?;
+        let scale = input.f64()?;
+        let n = input.usize()?;
+        if n > 1 << 16 {
+            return None;
+        }
+        let points = (0..n)
+            .map(|_| {
+                Some(JointPoint {
+                    lambda: input.f64()?,
+                    intrinsic: input.f64()?,
+                    extrinsic: input.f64()?,
+                    start: input.usize()?,
+                    outer_iterations: input.usize()?,
+                    converged: input.bool()?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self {
+            value,
+            scale,
+            points,
+        })
+    }
+}
+
+/// A shape as the joint distance sees it: its probe and its model surface.
+pub struct JointShape {
+    probe: joint::Probe,
+    model: joint::Model,
+    /// The probe's reference distances, when they come from the surface.
+    given_reference: Option<ndarray::Array2<f64>>,
+}
+
+impl Joint {
+    fn probe_sampling(&self) -> geodesic::FarthestPointParams {
+        geodesic::FarthestPointParams {
+            n_samples: self.n_probe,
+            ..self.sampling
+        }
+    }
+
+    /// The starts of pair (i, j), in `init` order.
+    fn starts(
+        &self,
+        probe: &JointShape,
+        model: &JointShape,
+        (i, j): (usize, usize),
+        inputs: &Inputs,
+    ) -> Result<Vec<Vec<[f64; 3]>>> {
+        let x = probe.probe.positions();
+        self.init
+            .iter()
+            .map(|init| {
+                if init == IDENTITY {
+                    return Ok(x.to_vec());
+                }
+                if let Ok(records) = inputs.records::<IcpRecord>(init) {
+                    let record = records
+                        .get(i, j)
+                        .ok_or_else(|| anyhow!("{init} has no record of this pair"))?;
+                    return Ok(x.iter().map(|&p| record.motion.apply(p)).collect());
+                }
+                let records = inputs.records::<GmdsRecord>(init)?;
+                self.check_gmds_sampling(init, inputs)?;
+                let record = records
+                    .get(i, j)
+                    .ok_or_else(|| anyhow!("{init} has no record of this pair"))?;
+                let embedding = if i < j {
+                    &record.forward
+                } else {
+                    &record.backward
+                };
+                gmds_start(embedding, &model.model, x.len())
+                    .with_context(|| format!("init = \"{init}\""))
+            })
+            .collect()
+    }
+
+    /// A GMDS start is only meaningful on the same probe and model samples.
+    fn check_gmds_sampling(&self, init: &str, inputs: &Inputs) -> Result<()> {
+        let theirs = inputs.resolved(init)?;
+        let ours = Method::resolved(self);
+        for key in ["n_samples", "geodesic", "n_probe"] {
+            if theirs.get(key) != ours.get(key) {
+                bail!(
+                    "init = \"{init}\": its {key} is {} but this method's is {}; a GMDS start needs the same samples",
+                    theirs
+                        .get(key)
+                        .map_or("unset".to_string(), |v| v.to_string()),
+                    ours.get(key).map_or("unset".to_string(), |v| v.to_string())
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The model points at which a GMDS embedding put the probe's points.
+fn gmds_start(
+    embedding: &gmds::Embedding,
+    model: &joint::Model,
+    n_probe: usize,
+) -> Result<Vec<[f64; 3]>> {
+    if embedding.points.len() != n_probe {
+        bail!(
+            "the GMDS embedding has {} points but the probe has {n_probe}",
+            embedding.points.len()
+        );
+    }
+    embedding
+        .points
+        .iter()
+        .map(|p| {
+            let triangle = model.triangles().get(p.triangle as usize).ok_or_else(|| {
+                anyhow!(
+                    "the GMDS embedding names triangle {}, which the model does not have",
+                    p.triangle
+                )
+            })?;
+            let mut z = [0.0; 3];
+            for (k, &v) in triangle.iter().enumerate() {
+                let corner = model.points()[v as usize];
+                for m in 0..3 {
+                    z[m] += p.barycentric[k] * corner[m];
+                }
+            }
+            Ok(z)
+        })
+        .collect()
+}
+
+/// A sample mesh's parts: positions, edges (empty for the model) and triangles.
+struct Parts {
+    positions: Vec<[f64; 3]>,
+    edges: Vec<[u32; 2]>,
+    triangles: Vec<[u32; 3]>,
+}
+
+fn shape_of(
+    probe: Parts,
+    given_reference: Option<ndarray::Array2<f64>>,
+    model: Parts,
+) -> Result<JointShape> {
+    let reference = match &given_reference {
+        Some(d) => joint::Reference::Given(d.clone()),
+        None => joint::Reference::Graph,
+    };
+    Ok(JointShape {
+        probe: joint::Probe::new(probe.positions, &probe.edges, probe.triangles, reference)?,
+        model: joint::Model::new(model.positions, model.triangles)?,
+        given_reference,
+    })
+}
+
+impl Method for Joint {
+    type Description = JointShape;
+    type Record = JointRecord;
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "joint"
+    }
+    fn resolved(&self) -> toml::Table {
+        let p = &self.params;
+        let (scalarization, scalar_lambda, epsilon) = match self.scalarization {
+            joint::Scalarization::LambdaNorm(l) => (ScalarizationKind::LambdaNorm, Some(l), None),
+            joint::Scalarization::Area => (ScalarizationKind::Area, None, None),
+            joint::Scalarization::Equal => (ScalarizationKind::Equal, None, None),
+            joint::Scalarization::FixedIntrinsic(e) => {
+                (ScalarizationKind::FixedIntrinsic, None, Some(e))
+            }
+            joint::Scalarization::Utopia => (ScalarizationKind::Utopia, None, None),
+        };
+        let (closest, closest_k) = match p.closest {
+            joint::ClosestPoint::Surface => (ClosestKind::Surface, None),
+            joint::ClosestPoint::InverseDistance { k } => (ClosestKind::InverseDistance, Some(k)),
+        };
+        keys_table(&Keys {
+            sampling: Some(SamplingRule::SampleMesh),
+            n_samples: Some(self.sampling.n_samples),
+            geodesic: Some(GeodesicConfig::from_method(self.sampling.geodesic)),
+            n_probe: Some(self.n_probe),
+            reference: Some(self.reference),
+            lambdas: Some(self.lambdas.clone()),
+            scalarization: Some(scalarization),
+            scalar_lambda,
+            epsilon,
+            symmetrize: Some(self.symmetrize),
+            init: Some(self.init.clone()),
+            closest: Some(closest),
+            closest_k,
+            intrinsic: Some(match p.intrinsic {
+                joint::IntrinsicTerm::Global => IntrinsicKind::Global,
+                joint::IntrinsicTerm::Local => IntrinsicKind::Local,
+            }),
+            solver: Some(match p.solver {
+                joint::Solver::ConjugateGradient => SolverKind::ConjugateGradient,
+                joint::Solver::Lbfgs => SolverKind::Lbfgs,
+            }),
+            max_outer: Some(p.max_outer),
+            max_inner: Some(p.max_inner),
+            tolerance: Some(p.tolerance),
+            safeguard: Some(p.safeguard),
+        })
+    }
+    fn cache_kind(&self) -> &'static str {
+        "joint-shape"
+    }
+    fn describe_key(&self) -> String {
+        format!(
+            "joint-shape v1 model={} probe={} reference={:?}",
+            self.sampling.sample_mesh_key(),
+            self.probe_sampling().sample_mesh_key(),
+            self.reference
+        )
+    }
+    fn compare_key(&self) -> String {
+        format!(
+            "joint v1 lambdas={:?} {:?} init={:?} {:?}",
+            self.lambdas, self.scalarization, self.init, self.params
+        )
+    }
+    fn is_symmetric(&self) -> bool {
+        false
+    }
+    fn symmetrization(&self) -> eval::Symmetrization {
+        self.symmetrize.policy()
+    }
+    fn needs(&self) -> Vec<Need> {
+        self.init
+            .iter()
+            .filter(|name| name.as_str() != IDENTITY)
+            .map(|name| Need {
+                key: "init",
+                method: name.clone(),
+                kinds: &["icp", "gmds"],
+            })
+            .collect()
+    }
+    fn describe(&self, shape: &Shape, cache: &Cache) -> Result<Self::Description> {
+        // The model's sample mesh is GMDS's when GMDS ran on the same sampling (its cached
+        // surface holds it); otherwise it is made here (without the distance matrix).
+        let cached = cached_sampled_surface(shape, &self.sampling, cache);
+        let (model_samples, model_positions, model_triangles) = match &cached {
+            Some(s) => (s.samples.clone(), s.positions.clone(), s.triangles.clone()),
+            None => {
+                let m = self.sampling.sample_mesh(&shape.mesh);
+                (m.samples, m.positions, m.triangles)
+            }
+        };
+        let probe = self.probe_sampling().sample_mesh(&shape.mesh);
+        if probe.samples.len() < self.n_probe {
+            bail!(
+                "its probe has {} samples (farthest-point sampling covers the component of vertex 0 only), fewer than n_probe = {}: set [preprocess] components = \"keep-largest\" or lower n_probe",
+                probe.samples.len(),
+                self.n_probe
+            );
+        }
+        if model_samples.get(..self.n_probe) != Some(&probe.samples[..]) {
+            bail!(
+                "its probe samples are not the first n_probe = {} of its model samples (farthest-point order should make them so)",
+                self.n_probe
+            );
+        }
+        let given_reference = match self.reference {
+            ReferenceKind::Graph => None,
+            ReferenceKind::FastMarching => Some(match &cached {
+                Some(s) => {
+                    ndarray::Array2::from_shape_fn((self.n_probe, self.n_probe), |(i, j)| {
+                        s.distances[(i, j)]
+                    })
+                }
+                None => {
+                    let solver = self.sampling.geodesic.solver(&shape.mesh);
+                    geodesic::sample_distance_matrix(solver.as_ref(), &probe.samples).values
+                }
+            }),
+        };
+        shape_of(
+            Parts {
+                positions: probe.positions,
+                edges: probe.edges,
+                triangles: probe.triangles,
+            },
+            given_reference,
+            Parts {
+                positions: model_positions,
+                edges: Vec::new(),
+                triangles: model_triangles,
+            },
+        )
+    }
+    fn encode_description(&self, shape: &Self::Description, out: &mut Encoder) {
+        let flat3 = |t: &[[u32; 3]]| t.iter().flatten().map(|&v| v as usize).collect::<Vec<_>>();
+        let edges: Vec<usize> = shape
+            .probe
+            .edges()
+            .iter()
+            .flatten()
+            .map(|&v| v as usize)
+            .collect();
+        out.points(shape.probe.positions())
+            .usizes(&edges)
+            .usizes(&flat3(shape.probe.triangles()))
+            .points(shape.model.points())
+            .usizes(&flat3(shape.model.triangles()));
+        match &shape.given_reference {
+            Some(d) => out.bool(true).f64s(&d.iter().copied().collect::<Vec<_>>()),
+            None => out.bool(false),
+        };
+    }
+    fn decode_description(&self, input: &mut Decoder) -> Option<Self::Description> {
+        let probe_positions = input.points()?;
+        let edges = input.usizes()?;
+        let probe_triangles = input.usizes()?;
+        let model_positions = input.points()?;
+        let model_triangles = input.usizes()?;
+        let given = if input.bool()? {
+            let values = input.f64s()?;
+            let n = probe_positions.len();
+            Some(ndarray::Array2::from_shape_vec((n, n), values).ok()?)
+        } else {
+            None
+        };
+        let fits =
+            |v: &[usize], n: usize, k: usize| v.len().is_multiple_of(k) && v.iter().all(|&i| i < n);
+        let sound = probe_positions.len() == self.n_probe
+            && fits(&edges, probe_positions.len(), 2)
+            && fits(&probe_triangles, probe_positions.len(), 3)
+            && fits(&model_triangles, model_positions.len(), 3);
+        if !sound {
+            return None;
+        }
+        let to3 = |v: Vec<usize>| {
+            v.chunks(3)
+                .map(|t| [t[0] as u32, t[1] as u32, t[2] as u32])
+                .collect::<Vec<_>>()
+        };
+        let edges = edges
+            .chunks(2)
+            .map(|e| [e[0] as u32, e[1] as u32])
+            .collect();
+        shape_of(
+            Parts {
+                positions: probe_positions,
+                edges,
+                triangles: to3(probe_triangles),
+            },
+            given,
+            Parts {
+                positions: model_positions,
+                edges: Vec::new(),
+                triangles: to3(model_triangles),
+            },
+        )
+        .ok()
+    }
+    fn compare(
+        &self,
+        a: &Self::Description,
+        b: &Self::Description,
+        pair: (usize, usize),
+        inputs: &Inputs,
+    ) -> Result<JointRecord> {
+        let starts = self.starts(a, b, pair, inputs)?;
+        let frontier = joint::frontier(&a.probe, &b.model, &starts, &self.lambdas, &self.params)?;
+        let normalized = frontier.normalized();
+        Ok(JointRecord {
+            value: self.scalarization.value(&frontier),
+            scale: frontier.scale,
+            points: frontier
+                .points
+                .iter()
+                .zip(normalized)
+                .map(|(p, (intrinsic, extrinsic))| JointPoint {
+                    lambda: p.lambda,
+                    intrinsic,
+                    extrinsic,
+                    start: p.start,
+                    outer_iterations: p.outer_iterations,
+                    converged: p.converged,
+                })
+                .collect(),
+        })
+    }
+}
