@@ -99,9 +99,15 @@ impl<R: Record> PairRecords<R> {
     }
 
     /// `d(i, j)` for every pair, zero on the diagonal.
+    #[cfg(test)]
     pub fn directed_matrix(&self) -> Array2<f64> {
+        self.directed_matrix_by(R::distance)
+    }
+
+    /// `distance(record of (i, j))` for every pair, zero on the diagonal.
+    pub fn directed_matrix_by(&self, distance: impl Fn(&R) -> f64) -> Array2<f64> {
         Array2::from_shape_fn((self.n, self.n), |(i, j)| {
-            self.get(i, j).map_or(0.0, |r| r.distance())
+            self.get(i, j).map_or(0.0, &distance)
         })
     }
 

@@ -6,7 +6,7 @@
 //!
 //! `cargo bench -p joint` (needs the shared data: `$TISIM_DATA_DIR`, else `../shared/data`).
 //! `JOINT_SOLVER=lbfgs` and `JOINT_SAFEGUARD=0` override the defaults (the comparisons behind
-//! them); `JOINT_CLOSEST=inverse-distance` takes the paper's closest-point rule;
+//! them); `JOINT_MISFIT=point` the paper's misfit of eq. 29; `JOINT_CLOSEST=inverse-distance` takes the paper's closest-point rule;
 //! `JOINT_MAX_INNER`, `JOINT_MAX_OUTER` and `JOINT_TOLERANCE` set those parameters;
 //! `JOINT_BENCH_PAIRS=3` runs the first pairs only.
 #![allow(clippy::print_stdout, missing_docs)]
@@ -38,6 +38,9 @@ fn main() {
     }
     if std::env::var("JOINT_SAFEGUARD").as_deref() == Ok("0") {
         params.safeguard = false;
+    }
+    if std::env::var("JOINT_MISFIT").as_deref() == Ok("point") {
+        params.misfit = joint::Misfit::Point;
     }
     if std::env::var("JOINT_CLOSEST").as_deref() == Ok("inverse-distance") {
         params.closest = ClosestPoint::InverseDistance { k: 3 };

@@ -33,6 +33,30 @@ impl IntrinsicTerm {
     }
 }
 
+/// How the inner problem of eq. 30 models d²(z_i, Ŷ) around the current closest point y*_i.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Misfit {
+    /// `‖z_i − y*_i‖²` with y* fixed (eq. 29, the paper's, as in point-to-point ICP): exact at
+    /// the current Z but blind to sliding along the surface, so the outer iteration converges
+    /// slowly, as point-to-point ICP does.
+    Point,
+    /// `((z_i − y*_i)·n_i)²` with n_i the normal of the triangle y*_i lies inside (point-to-plane,
+    /// as in Chen and Medioni's ICP; default): the same value and gradient at the current Z
+    /// wherever y*_i is inside a triangle, and a model of the surface that lets points slide
+    /// along it; `Point` where y*_i is on an edge or corner, and with the inverse-distance rule.
+    Plane,
+}
+
+impl Misfit {
+    /// The config name: `"point"` or `"plane"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Misfit::Point => "point",
+            Misfit::Plane => "plane",
+        }
+    }
+}
+
 /// Both terms at one Z (mesh units squared).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Terms {
@@ -53,6 +77,8 @@ impl Terms {
 pub(crate) struct Linearisation {
     pub forest: PathForest,
     pub targets: Vec<[f64; 3]>,
+    /// The tangent plane's normal at each target, where the misfit is point-to-plane.
+    pub normals: Vec<Option<[f64; 3]>>,
     /// The true terms at that Z.
     pub terms: Terms,
     /// Time spent on the shortest paths and on the closest points.
@@ -66,6 +92,7 @@ pub(crate) fn linearise(
     model: &Model,
     rule: ClosestPoint,
     intrinsic: IntrinsicTerm,
+    misfit: Misfit,
     z: &[[f64; 3]],
 ) -> Linearisation {
     let started = Instant::now();
@@ -73,7 +100,11 @@ pub(crate) fn linearise(
     let (forest, distances) = PathForest::shortest(&probe.graph, &lengths);
     let paths_time = started.elapsed();
     let started = Instant::now();
-    let targets: Vec<[f64; 3]> = z.iter().map(|&p| model.closest(p, rule)).collect();
+    let (targets, mut normals): (Vec<[f64; 3]>, Vec<Option<[f64; 3]>>) =
+        z.iter().map(|&p| model.target(p, rule)).unzip();
+    if misfit == Misfit::Point {
+        normals.iter_mut().for_each(|n| *n = None);
+    }
     let closest_time = started.elapsed();
     let intrinsic = match intrinsic {
         IntrinsicTerm::Global => mean_squared_residual(&distances, &probe.reference),
@@ -86,6 +117,7 @@ pub(crate) fn linearise(
     Linearisation {
         forest,
         targets,
+        normals,
         terms,
         paths_time,
         closest_time,
@@ -241,11 +273,28 @@ impl<'a> InnerProblem<'a> {
         }
         let mut extrinsic = 0.0;
         let scale = 2.0 * self.lambda / n as f64;
-        for (i, y) in self.fixed.targets.iter().enumerate() {
-            for m in 0..3 {
-                let d = z[3 * i + m] - y[m];
-                extrinsic += d * d;
-                gradient[3 * i + m] += scale * d;
+        for (i, (y, normal)) in self
+            .fixed
+            .targets
+            .iter()
+            .zip(&self.fixed.normals)
+            .enumerate()
+        {
+            let d: [f64; 3] = std::array::from_fn(|m| z[3 * i + m] - y[m]);
+            match normal {
+                Some(n) => {
+                    let along = vec3::dot(d, *n);
+                    extrinsic += along * along;
+                    for m in 0..3 {
+                        gradient[3 * i + m] += scale * along * n[m];
+                    }
+                }
+                None => {
+                    extrinsic += vec3::dot(d, d);
+                    for m in 0..3 {
+                        gradient[3 * i + m] += scale * d[m];
+                    }
+                }
             }
         }
         (intrinsic + self.lambda * extrinsic / n as f64, gradient)
@@ -313,11 +362,12 @@ mod tests {
             })
             .collect();
         for term in [IntrinsicTerm::Global, IntrinsicTerm::Local] {
-            for rule in [
-                ClosestPoint::Surface,
-                ClosestPoint::InverseDistance { k: 3 },
+            for (rule, misfit) in [
+                (ClosestPoint::Surface, Misfit::Point),
+                (ClosestPoint::Surface, Misfit::Plane),
+                (ClosestPoint::InverseDistance { k: 3 }, Misfit::Point),
             ] {
-                let fixed = linearise(&probe, &model, rule, term, &z);
+                let fixed = linearise(&probe, &model, rule, term, misfit, &z);
                 let problem = InnerProblem::new(&probe, &fixed, 0.7, term);
                 let flat = flatten(&z);
                 let (cost, gradient) = problem.evaluate(&flat);
@@ -333,7 +383,7 @@ mod tests {
                         (problem.evaluate(&plus).0 - problem.evaluate(&minus).0) / (2.0 * h);
                     assert!(
                         (numeric - gradient[k]).abs() < 1e-6 * (1.0 + gradient[k].abs()),
-                        "{term:?} {rule:?} coordinate {k}: {numeric} vs {}",
+                        "{term:?} {rule:?} {misfit:?} coordinate {k}: {numeric} vs {}",
                         gradient[k]
                     );
                 }
@@ -349,6 +399,7 @@ mod tests {
             &flat_model(),
             ClosestPoint::Surface,
             IntrinsicTerm::Global,
+            Misfit::Plane,
             probe.positions(),
         );
         assert_eq!(fixed.terms.intrinsic, 0.0);

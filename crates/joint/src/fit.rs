@@ -11,7 +11,7 @@ use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 
 use crate::cost::{
-    InnerProblem, IntrinsicTerm, Linearisation, Terms, flatten, linearise, unflatten,
+    InnerProblem, IntrinsicTerm, Linearisation, Misfit, Terms, flatten, linearise, unflatten,
 };
 use crate::error::JointError;
 use crate::model::{ClosestPoint, Model};
@@ -44,6 +44,8 @@ pub struct JointParams {
     pub intrinsic: IntrinsicTerm,
     /// How y* is found (default the exact closest point on the model's triangles).
     pub closest: ClosestPoint,
+    /// How the inner problem models the misfit around y* (default point-to-plane).
+    pub misfit: Misfit,
     /// The inner minimiser.
     pub solver: Solver,
     /// Most outer iterations (updates of Y* and 𝓘) per λ.
@@ -51,7 +53,9 @@ pub struct JointParams {
     /// Most solver iterations per outer iteration.
     pub max_inner: usize,
     /// Stop when the RMS change of Z in an outer iteration is below this share of the probe's
-    /// diameter.
+    /// diameter (default 10⁻³: about 1% of the spacing of 100 probe samples on a body-like
+    /// shape; on the benchmark's pairs the scalar distances are then within about 10% of those
+    /// at 10⁻⁵, at a quarter of the time).
     pub tolerance: f64,
     /// Accept a new Z only if the true cost (with Y* and 𝓘 recomputed there) fell, halving the
     /// step up to four times otherwise (the paper's optional safeguard; on by default because
@@ -65,10 +69,11 @@ impl Default for JointParams {
         Self {
             intrinsic: IntrinsicTerm::Global,
             closest: ClosestPoint::Surface,
+            misfit: Misfit::Plane,
             solver: Solver::ConjugateGradient,
             max_outer: 30,
             max_inner: 10,
-            tolerance: 1e-4,
+            tolerance: 1e-3,
             safeguard: true,
         }
     }
@@ -239,7 +244,16 @@ pub fn fit(
             expected: "a finite number ≥ 0",
         });
     }
-    let relinearise = |z: &[[f64; 3]]| linearise(probe, model, params.closest, params.intrinsic, z);
+    let relinearise = |z: &[[f64; 3]]| {
+        linearise(
+            probe,
+            model,
+            params.closest,
+            params.intrinsic,
+            params.misfit,
+            z,
+        )
+    };
     let mut profile = FitProfile::default();
     let mut relinearise = |z: &[[f64; 3]]| {
         let fixed = relinearise(z);
@@ -301,7 +315,15 @@ pub fn terms(
     params: &JointParams,
 ) -> Result<Terms, JointError> {
     check_start(probe, z)?;
-    Ok(linearise(probe, model, params.closest, params.intrinsic, z).terms)
+    Ok(linearise(
+        probe,
+        model,
+        params.closest,
+        params.intrinsic,
+        params.misfit,
+        z,
+    )
+    .terms)
 }
 
 pub(crate) fn check_start(probe: &Probe, z: &[[f64; 3]]) -> Result<(), JointError> {

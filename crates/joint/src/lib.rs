@@ -26,7 +26,7 @@ mod path_tensor;
 mod probe;
 mod scalar;
 
-pub use cost::{IntrinsicTerm, Terms};
+pub use cost::{IntrinsicTerm, Misfit, Terms};
 pub use error::JointError;
 pub use fit::{Fit, FitProfile, JointParams, Solver, fit, terms};
 pub use frontier::{Frontier, FrontierPoint, default_lambdas, frontier, non_dominated};

@@ -122,17 +122,23 @@ impl Model {
 
     /// y* for the point `z` by `rule`.
     pub fn closest(&self, z: [f64; 3], rule: ClosestPoint) -> [f64; 3] {
+        self.target(z, rule).0
+    }
+
+    /// y* and, where it lies inside a triangle (so that `z − y*` is along its normal), that
+    /// triangle's unit normal: the tangent plane of the point-to-plane misfit.
+    pub(crate) fn target(&self, z: [f64; 3], rule: ClosestPoint) -> ([f64; 3], Option<[f64; 3]>) {
         match rule {
             ClosestPoint::Surface => self.closest_on_surface(z),
-            ClosestPoint::InverseDistance { k } => self.inverse_distance_average(z, k),
+            ClosestPoint::InverseDistance { k } => (self.inverse_distance_average(z, k), None),
         }
     }
 
-    fn closest_on_surface(&self, z: [f64; 3]) -> [f64; 3] {
+    fn closest_on_surface(&self, z: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
         // A surface point (the nearest vertex) bounds the distance; every triangle that could
         // hold a nearer point has its centre within that bound plus its own radius.
         let nearest = self.point_tree.nearest_one::<SquaredEuclidean>(&z);
-        let mut best = self.points[nearest.item as usize];
+        let mut best = (self.points[nearest.item as usize], None);
         let mut best_d2 = nearest.distance;
         let reach = best_d2.sqrt() + self.small_radius;
         let candidates = self
@@ -144,11 +150,16 @@ impl Model {
             .chain(self.large.iter().map(|&t| t as usize));
         for t in triangles {
             let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
-            let q = closest_on_triangle(z, a, b, c);
+            let (q, inside) = closest_in_triangle(z, a, b, c);
             let d2 = vec3::dot(vec3::sub(q, z), vec3::sub(q, z));
             if d2 < best_d2 {
                 best_d2 = d2;
-                best = q;
+                let normal = vec3::cross(vec3::sub(b, a), vec3::sub(c, a));
+                let length = vec3::norm(normal);
+                best = (
+                    q,
+                    (inside && length > 0.0).then(|| vec3::scale(normal, 1.0 / length)),
+                );
             }
         }
         best
@@ -174,6 +185,11 @@ impl Model {
 /// The point of triangle `abc` closest to `p` (by the triangle's Voronoi regions: vertices,
 /// edges, interior).
 pub fn closest_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
+    closest_in_triangle(p, a, b, c).0
+}
+
+/// The closest point, and whether it is inside the triangle (not on an edge or corner).
+fn closest_in_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([f64; 3], bool) {
     use vec3::{add, dot, scale, sub};
     let ab = sub(b, a);
     let ac = sub(c, a);
@@ -181,43 +197,47 @@ pub fn closest_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -
     let d1 = dot(ab, ap);
     let d2 = dot(ac, ap);
     if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
+        return (a, false);
     }
     let bp = sub(p, b);
     let d3 = dot(ab, bp);
     let d4 = dot(ac, bp);
     if d3 >= 0.0 && d4 <= d3 {
-        return b;
+        return (b, false);
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return add(a, scale(ab, d1 / (d1 - d3)));
+        return (add(a, scale(ab, d1 / (d1 - d3))), false);
     }
     let cp = sub(p, c);
     let d5 = dot(ab, cp);
     let d6 = dot(ac, cp);
     if d6 >= 0.0 && d5 <= d6 {
-        return c;
+        return (c, false);
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return add(a, scale(ac, d2 / (d2 - d6)));
+        return (add(a, scale(ac, d2 / (d2 - d6))), false);
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+        return (
+            add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)))),
+            false,
+        );
     }
     let denominator = va + vb + vc;
     if denominator <= 0.0 {
         // A degenerate triangle: the nearest of its corners.
-        return [a, b, c]
+        let corner = [a, b, c]
             .into_iter()
             .min_by(|x, y| vec3::distance(*x, p).total_cmp(&vec3::distance(*y, p)))
             .expect("three corners");
+        return (corner, false);
     }
     let v = vb / denominator;
     let w = vc / denominator;
-    add(a, add(scale(ab, v), scale(ac, w)))
+    (add(a, add(scale(ab, v), scale(ac, w))), true)
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! the frontier as a curve from (0-ish, d_ext of the stiffest fit) to (d_int of the closest
 //! fit, 0-ish).
 
-use crate::frontier::Frontier;
+use crate::frontier::{Frontier, non_dominated};
 
 /// How a frontier becomes one number.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,7 +38,17 @@ impl Scalarization {
 
     /// The scalar distance of `frontier` (dimensionless).
     pub fn value(&self, frontier: &Frontier) -> f64 {
-        let curve = frontier.non_dominated();
+        self.of_points(&frontier.normalized())
+    }
+
+    /// The scalar distance of a frontier given as its normalised `(d_int, d_ext)` points (at
+    /// least one; dominated points are ignored).
+    ///
+    /// # Panics
+    /// If `points` is empty.
+    pub fn of_points(&self, points: &[(f64, f64)]) -> f64 {
+        assert!(!points.is_empty(), "a frontier has points");
+        let curve = non_dominated(points);
         let segments = || curve.windows(2).map(|w| (w[0], w[1]));
         match *self {
             Scalarization::LambdaNorm(lambda) => curve

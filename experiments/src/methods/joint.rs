@@ -70,6 +70,9 @@ struct Keys {
     /// y*: `"surface"` (exact closest point) or `"inverse-distance"` (the paper's rule).
     #[serde(skip_serializing_if = "Option::is_none")]
     closest: Option<ClosestKind>,
+    /// The inner problem's misfit: `"plane"` (point-to-plane) or `"point"` (eq. 29).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    misfit: Option<MisfitKind>,
     /// Nearest model points averaged by `inverse-distance`.
     #[serde(skip_serializing_if = "Option::is_none")]
     closest_k: Option<usize>,
@@ -119,6 +122,13 @@ enum ClosestKind {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+enum MisfitKind {
+    Plane,
+    Point,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 enum IntrinsicKind {
     Global,
     Local,
@@ -134,9 +144,10 @@ enum SolverKind {
 /// The λ of the default `lambda-norm`: both terms are mean squared lengths, so λ = 1 weighs a
 /// unit of stretch as a unit of misfit.
 const SCALAR_LAMBDA: f64 = 1.0;
-/// The default ε of `fixed-intrinsic`: a relative squared stretch of 10⁻³ (about 3% of the
-/// probe's diameter, RMS), the order of the geodesic distortion between TOSCA's own poses.
-const EPSILON: f64 = 1e-3;
+/// The default ε of `fixed-intrinsic`: a relative squared stretch of 10⁻⁵ (an RMS change of
+/// the probe's geodesics of 0.3% of its diameter), inside the frontiers of same-class TOSCA
+/// pairs, whose d_int runs from 10⁻⁶ to 10⁻⁴ over the default sweep (`cargo bench -p joint`).
+const EPSILON: f64 = 1e-5;
 /// The inverse-distance rule's default k: the three corners of a triangle around a point.
 const CLOSEST_K: usize = 3;
 
@@ -228,6 +239,11 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
                 k: keys.closest_k.unwrap_or(CLOSEST_K),
             },
         },
+        misfit: match keys.misfit {
+            Some(MisfitKind::Plane) => joint::Misfit::Plane,
+            Some(MisfitKind::Point) => joint::Misfit::Point,
+            None => d.misfit,
+        },
         solver: match keys.solver {
             Some(SolverKind::Lbfgs) => joint::Solver::Lbfgs,
             Some(SolverKind::ConjugateGradient) => joint::Solver::ConjugateGradient,
@@ -272,26 +288,38 @@ pub struct JointPoint {
     pub converged: bool,
 }
 
-/// What the joint distance keeps of a pair (probe i, model j): the frontier and its scalar.
+/// What the joint distance keeps of a pair (probe i, model j): the frontier. The distance is
+/// the method's scalarisation of it, applied when the matrix is made, so methods that differ
+/// only in `scalarization` share the records.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointRecord {
-    /// The configured scalarisation of the frontier.
-    pub value: f64,
     /// The probe's squared diameter (mesh units squared) that normalises the terms.
     pub scale: f64,
     /// One point per λ, in sweep order.
     pub points: Vec<JointPoint>,
 }
 
+impl JointRecord {
+    /// The normalised `(d_int, d_ext)` of every λ.
+    pub fn frontier(&self) -> Vec<(f64, f64)> {
+        self.points
+            .iter()
+            .map(|p| (p.intrinsic, p.extrinsic))
+            .collect()
+    }
+}
+
 impl Record for JointRecord {
+    /// The default scalarisation (the λ-norm at λ = 1); `Joint::distance` applies the
+    /// configured one.
     fn distance(&self) -> f64 {
-        self.value
+        joint::Scalarization::LambdaNorm(SCALAR_LAMBDA).of_points(&self.frontier())
     }
     fn converged(&self) -> bool {
         self.points.iter().all(|p| p.converged)
     }
     fn encode(&self, out: &mut Encoder) {
-        out.f64(self.value).f64(self.scale).usize(self.points.len());
+        out.f64(self.scale).usize(self.points.len());
         for p in &self.points {
             out.f64(p.lambda)
                 .f64(p.intrinsic)
@@ -302,10 +330,9 @@ impl Record for JointRecord {
         }
     }
     fn decode(input: &mut Decoder) -> Option<Self> {
-        let value = input.f64()?;
         let scale = input.f64()?;
         let n = input.usize()?;
-        if n > 1 << 16 {
+        if n == 0 || n > 1 << 16 {
             return None;
         }
         let points = (0..n)
@@ -320,11 +347,7 @@ impl Record for JointRecord {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(Self {
-            value,
-            scale,
-            points,
-        })
+        Some(Self { scale, points })
     }
 }
 
@@ -496,6 +519,10 @@ impl Method for Joint {
             init: Some(self.init.clone()),
             closest: Some(closest),
             closest_k,
+            misfit: Some(match p.misfit {
+                joint::Misfit::Plane => MisfitKind::Plane,
+                joint::Misfit::Point => MisfitKind::Point,
+            }),
             intrinsic: Some(match p.intrinsic {
                 joint::IntrinsicTerm::Global => IntrinsicKind::Global,
                 joint::IntrinsicTerm::Local => IntrinsicKind::Local,
@@ -522,9 +549,10 @@ impl Method for Joint {
         )
     }
     fn compare_key(&self) -> String {
+        // Not the scalarisation: `distance` applies it to the records.
         format!(
-            "joint v1 lambdas={:?} {:?} init={:?} {:?}",
-            self.lambdas, self.scalarization, self.init, self.params
+            "joint v1 lambdas={:?} init={:?} {:?}",
+            self.lambdas, self.init, self.params
         )
     }
     fn is_symmetric(&self) -> bool {
@@ -532,6 +560,9 @@ impl Method for Joint {
     }
     fn symmetrization(&self) -> eval::Symmetrization {
         self.symmetrize.policy()
+    }
+    fn distance(&self, record: &JointRecord) -> f64 {
+        self.scalarization.of_points(&record.frontier())
     }
     fn needs(&self) -> Vec<Need> {
         self.init
@@ -673,7 +704,6 @@ impl Method for Joint {
         let frontier = joint::frontier(&a.probe, &b.model, &starts, &self.lambdas, &self.params)?;
         let normalized = frontier.normalized();
         Ok(JointRecord {
-            value: self.scalarization.value(&frontier),
             scale: frontier.scale,
             points: frontier
                 .points

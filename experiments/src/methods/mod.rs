@@ -60,6 +60,13 @@ pub trait Method: Send + Sync + 'static {
     fn is_symmetric(&self) -> bool;
     /// How the directed matrix is made symmetric.
     fn symmetrization(&self) -> eval::Symmetrization;
+    /// The distance of a pair from its record (by default the record's own): a method whose
+    /// records serve several distances (the joint distance's frontier and its scalarisations)
+    /// computes it here, and leaves what only this step depends on out of `compare_key`, so
+    /// that configs differing in it share the records.
+    fn distance(&self, record: &Self::Record) -> f64 {
+        record.distance()
+    }
     /// Other methods of the config whose records this one reads.
     fn needs(&self) -> Vec<Need> {
         Vec::new()
@@ -331,7 +338,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         }
     };
     Ok(Computed {
-        directed: records.directed_matrix(),
+        directed: records.directed_matrix_by(|r| method.distance(r)),
         non_converged: records.non_converged(),
         records: Arc::new(records),
         run_key,
