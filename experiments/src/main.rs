@@ -2,6 +2,8 @@
 //!
 //! - `tisim run CONFIG`: build the data set a TOML config names (welded variants included),
 //!   compute every method's distance matrix, and write results, MDS maps and ROC curves.
+//! - `tisim pareto CONFIG --pairs PROBE:MODEL,...`: the joint distance's Pareto frontiers of
+//!   named pairs, with the deformed probe at every λ (meshes and pictures).
 //! - `tisim inspect FILE...`: what the mesh layer reads from each file.
 //! - `tisim weld IN OUT`: write a welded variant and its report.
 
@@ -13,6 +15,7 @@ mod dataset;
 mod methods;
 mod outputs;
 mod pairwise;
+mod pareto;
 mod plots;
 mod progress;
 mod run;
@@ -50,6 +53,27 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// No progress bars.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Pareto frontiers of named pairs by a joint method of the config, with the deformed probe
+    /// at every λ: RESULTS/NAME/pareto/ (frontier.csv, frontier.png, morph pictures, OFF meshes).
+    Pareto {
+        /// The TOML config (see configs/).
+        config: PathBuf,
+        /// Pairs of shape names, probe first: PROBE:MODEL,PROBE:MODEL.
+        #[arg(long, value_delimiter = ',', required = true)]
+        pairs: Vec<String>,
+        /// The joint method (default: the config's first of kind "joint").
+        #[arg(long)]
+        method: Option<String>,
+        /// Folder for results and the cache.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
+        #[arg(long)]
+        data_dir: Option<PathBuf>,
         /// No progress bars.
         #[arg(long, short)]
         quiet: bool,
@@ -131,6 +155,29 @@ fn real_main() -> Result<ExitCode> {
                 "{}",
                 std::fs::read_to_string(out.join("summary.md")).unwrap_or_default()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Pareto {
+            config,
+            pairs,
+            method,
+            results,
+            data_dir,
+            quiet,
+        } => {
+            let data_dir =
+                data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from));
+            let out = pareto::pareto(
+                &config,
+                &run::RunOptions {
+                    results_root: results,
+                    data_dir,
+                    quiet,
+                },
+                &pairs,
+                method.as_deref(),
+            )?;
+            println!("frontiers in {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { files } => Ok(inspect(&files)),

@@ -326,3 +326,186 @@ pub fn heat_map(
     let title = format!("{method}: distances, classes in blocks (dark = near)");
     render(stem, formats, (760, 800), &HeatMap { title, matrix })
 }
+
+struct FrontierPlot<'a> {
+    method: &'a str,
+    curves: &'a [(String, Vec<(f64, f64)>)],
+}
+
+impl Figure for FrontierPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.fill(&WHITE).map_err(err)?;
+        // Log-log: the terms span orders of magnitude along a sweep. Zeros (an exact fit) are
+        // left out.
+        let logs: Vec<Vec<(f64, f64)>> = self
+            .curves
+            .iter()
+            .map(|(_, points)| {
+                points
+                    .iter()
+                    .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+                    .map(|p| (p.0.log10(), p.1.log10()))
+                    .collect()
+            })
+            .collect();
+        let xs: Vec<f64> = logs.iter().flatten().map(|p| p.0).collect();
+        let ys: Vec<f64> = logs.iter().flatten().map(|p| p.1).collect();
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!(
+                    "{}: Pareto frontiers (terms / probe diameter²)",
+                    self.method
+                ),
+                (FONT, 20),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(padded_range(&xs), padded_range(&ys))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("log10 intrinsic distortion d_int")
+            .y_desc("log10 extrinsic misfit d_ext")
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 15))
+            .light_line_style(BLACK.mix(0.05))
+            .draw()
+            .map_err(err)?;
+        for (k, ((name, _), points)) in self.curves.iter().zip(&logs).enumerate() {
+            let color = palette(k);
+            chart
+                .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+                .map_err(err)?
+                .label(name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                .map_err(err)?;
+        }
+        draw_legend(&mut chart)
+    }
+}
+
+/// The frontiers of named pairs on one plot (the paper's Fig. 7), log-log.
+pub fn frontier_plot(
+    stem: &Path,
+    formats: &[String],
+    method: &str,
+    curves: &[(String, Vec<(f64, f64)>)],
+) -> Result<()> {
+    render(stem, formats, (800, 650), &FrontierPlot { method, curves })
+}
+
+struct MorphPicture<'a> {
+    label: &'a str,
+    morph: &'a crate::methods::joint::Morph,
+}
+
+impl Figure for MorphPicture<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.fill(&WHITE).map_err(err)?;
+        let points = &self.morph.frontier.points;
+        let shown: Vec<usize> = if points.len() <= 5 {
+            (0..points.len()).collect()
+        } else {
+            (0..5).map(|k| k * (points.len() - 1) / 4).collect()
+        };
+        // Seen along the model's least principal axis: its two widest directions in the plane.
+        let (centre, axes) = principal_axes(&self.morph.model_points);
+        let project = |p: [f64; 3]| {
+            let d = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+            let along = |a: [f64; 3]| d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+            (along(axes[1]), along(axes[0]))
+        };
+        let model: Vec<(f64, f64)> = self
+            .morph
+            .model_points
+            .iter()
+            .map(|&p| project(p))
+            .collect();
+        let mut all = model.clone();
+        for &k in &shown {
+            all.extend(points[k].z.iter().map(|&p| project(p)));
+        }
+        let xs: Vec<f64> = all.iter().map(|p| p.0).collect();
+        let ys: Vec<f64> = all.iter().map(|p| p.1).collect();
+        let (x_range, y_range) = (padded_range(&xs), padded_range(&ys));
+        let (title, panels) = area.split_vertically(40);
+        title
+            .titled(
+                &format!(
+                    "{}: the probe (blue) deformed towards the model's samples (red) as λ grows",
+                    self.label
+                ),
+                (FONT, 18),
+            )
+            .map_err(err)?;
+        let panels = panels.split_evenly((1, shown.len()));
+        for (panel, &k) in panels.iter().zip(&shown) {
+            let mut chart = ChartBuilder::on(panel)
+                .caption(format!("λ = {:.3}", points[k].lambda), (FONT, 15))
+                .margin(6)
+                .build_cartesian_2d(x_range.clone(), y_range.clone())
+                .map_err(err)?;
+            chart
+                .draw_series(
+                    model
+                        .iter()
+                        .map(|&p| Circle::new(p, 2, RGBColor(214, 39, 40).mix(0.6).filled())),
+                )
+                .map_err(err)?;
+            let z: Vec<(f64, f64)> = points[k].z.iter().map(|&p| project(p)).collect();
+            let edges = self
+                .morph
+                .probe_triangles
+                .iter()
+                .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]);
+            chart
+                .draw_series(edges.map(|(a, b)| {
+                    PathElement::new(
+                        vec![z[a as usize], z[b as usize]],
+                        RGBColor(31, 119, 180).stroke_width(1),
+                    )
+                }))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// A point set's centroid and principal axes (rows, by decreasing variance).
+fn principal_axes(points: &[[f64; 3]]) -> ([f64; 3], [[f64; 3]; 3]) {
+    let n = points.len().max(1) as f64;
+    let mut centre = [0.0; 3];
+    for p in points {
+        for m in 0..3 {
+            centre[m] += p[m] / n;
+        }
+    }
+    let mut covariance = [[0.0; 3]; 3];
+    for p in points {
+        for a in 0..3 {
+            for b in 0..3 {
+                covariance[a][b] += (p[a] - centre[a]) * (p[b] - centre[b]) / n;
+            }
+        }
+    }
+    let (values, vectors) = mesh::symmetric_eigen(covariance);
+    let mut order = [0, 1, 2];
+    order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
+    let column = |k: usize| [vectors[0][k], vectors[1][k], vectors[2][k]];
+    (centre, order.map(column))
+}
+
+/// The deformed probe at five λ values over the model (the paper's Fig. 8).
+pub fn morph_picture(
+    stem: &Path,
+    formats: &[String],
+    label: &str,
+    morph: &crate::methods::joint::Morph,
+) -> Result<()> {
+    render(stem, formats, (1500, 520), &MorphPicture { label, morph })
+}

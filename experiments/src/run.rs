@@ -74,7 +74,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         out: &out,
         progress: &progress,
     };
-    let outcomes = methods::run_all(&plan, &context);
+    let (outcomes, _) = methods::run_all(&plan, &context);
     let mut results = Vec::new();
     let mut failures: Vec<(String, String)> = Vec::new();
     for (method, outcome) in plan.methods.iter().zip(outcomes) {
@@ -157,7 +157,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     Ok(out)
 }
 
-fn resolve_data_dir(config: &Config, options: &RunOptions) -> Result<Option<PathBuf>> {
+pub(crate) fn resolve_data_dir(config: &Config, options: &RunOptions) -> Result<Option<PathBuf>> {
     if !config.needs_data_dir() {
         return Ok(None);
     }

@@ -506,3 +506,66 @@ plots = false
     let md = std::fs::read_to_string(folder.join("summary.md")).unwrap();
     assert!(md.contains("too-many failed"), "{md}");
 }
+
+#[test]
+fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
+    let dir = temp_dir("pareto");
+    std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+    let output = tisim(
+        &[
+            "pareto",
+            "tiny.toml",
+            "--pairs",
+            "biped-0:biped-1,biped-0:quadruped-0",
+            "--results",
+            "out",
+            "-q",
+        ],
+        &dir,
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let folder = dir.join("out/tiny/pareto");
+    for file in [
+        "frontier.csv",
+        "frontier.png",
+        "morph-biped-0-biped-1.png",
+        "morph-biped-0-quadruped-0.png",
+        "morphs/biped-0-biped-1/model.off",
+        "morphs/biped-0-biped-1/lambda-00.off",
+        "morphs/biped-0-quadruped-0/lambda-01.off",
+    ] {
+        assert!(folder.join(file).is_file(), "{file} is written");
+    }
+    // One row per pair and λ (TINY sweeps two), and the deformed probe keeps its 25 points.
+    let csv = std::fs::read_to_string(folder.join("frontier.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 2, "{csv}");
+    let (morph, _) = mesh::read_mesh(
+        &folder.join("morphs/biped-0-biped-1/lambda-01.off"),
+        &mesh::RepairOptions::none(),
+    )
+    .unwrap();
+    assert_eq!(morph.n_vertices(), 25);
+
+    let unknown = tisim(
+        &[
+            "pareto",
+            "tiny.toml",
+            "--pairs",
+            "biped-0:nobody",
+            "--results",
+            "out",
+            "-q",
+        ],
+        &dir,
+    );
+    let stderr = String::from_utf8_lossy(&unknown.stderr);
+    assert!(!unknown.status.success());
+    assert!(
+        stderr.contains("no shape named 'nobody'") && stderr.contains("biped-1"),
+        "{stderr}"
+    );
+}

@@ -151,7 +151,8 @@ const EPSILON: f64 = 1e-5;
 /// The inverse-distance rule's default k: the three corners of a triangle around a point.
 const CLOSEST_K: usize = 3;
 
-struct Joint {
+/// A configured joint method.
+pub struct Joint {
     name: String,
     sampling: geodesic::FarthestPointParams,
     n_probe: usize,
@@ -271,6 +272,20 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
     }))
 }
 
+/// A pair's frontier with what drawing its morph needs.
+pub struct Morph {
+    /// The frontier, Z at every λ included.
+    pub frontier: joint::Frontier,
+    /// The probe's sample-mesh triangles (over Z's points).
+    pub probe_triangles: Vec<[u32; 3]>,
+    /// The model's sample points.
+    pub model_points: Vec<[f64; 3]>,
+    /// The model's sample-mesh triangles.
+    pub model_triangles: Vec<[u32; 3]>,
+    /// The configured scalar distance of the frontier.
+    pub value: f64,
+}
+
 /// One λ of a pair's frontier.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointPoint {
@@ -360,6 +375,39 @@ pub struct JointShape {
 }
 
 impl Joint {
+    /// The frontier of each of `pairs` (indices into `context.shapes`) with the deformed probe
+    /// at every λ, and each pair's probe triangles and model surface (for drawing the morphs).
+    /// `inputs` holds the records of the methods `init` names, on the same shapes.
+    pub fn frontiers(
+        &self,
+        context: &super::RunContext,
+        inputs: &Inputs,
+        pairs: &[(usize, usize)],
+    ) -> Result<Vec<Morph>> {
+        let shapes = super::describe_all(self, context)?;
+        pairs
+            .iter()
+            .map(|&(i, j)| {
+                let (probe, model) = (&shapes[i], &shapes[j]);
+                let starts = self.starts(probe, model, (i, j), inputs)?;
+                let frontier = joint::frontier(
+                    &probe.probe,
+                    &model.model,
+                    &starts,
+                    &self.lambdas,
+                    &self.params,
+                )?;
+                Ok(Morph {
+                    value: self.scalarization.value(&frontier),
+                    frontier,
+                    probe_triangles: probe.probe.triangles().to_vec(),
+                    model_points: model.model.points().to_vec(),
+                    model_triangles: model.model.triangles().to_vec(),
+                })
+            })
+            .collect()
+    }
+
     fn probe_sampling(&self) -> geodesic::FarthestPointParams {
         geodesic::FarthestPointParams {
             n_samples: self.n_probe,

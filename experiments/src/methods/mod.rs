@@ -13,7 +13,7 @@ mod d2;
 mod echo;
 mod gmds;
 mod icp;
-mod joint;
+pub mod joint;
 mod sampling;
 mod shape_dna;
 
@@ -209,6 +209,8 @@ pub trait Configured: Send + Sync {
     fn needs(&self) -> Vec<Need>;
     /// Describes every shape and compares every pair.
     fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed>;
+    /// The method itself, for commands that need one kind's own interface (`tisim pareto`).
+    fn as_any(&self) -> &dyn Any;
 }
 
 impl<M: Method> Configured for M {
@@ -236,10 +238,16 @@ impl<M: Method> Configured for M {
     fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed> {
         compute(self, context, inputs)
     }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
 }
 
 /// The description of every shape, from the cache where it is there.
-fn describe_all<M: Method>(method: &M, context: &RunContext) -> Result<Vec<M::Description>> {
+pub(crate) fn describe_all<M: Method>(
+    method: &M,
+    context: &RunContext,
+) -> Result<Vec<M::Description>> {
     let stage = context
         .progress
         .stage(&format!("{} describe", method.name()), context.shapes.len());
@@ -501,8 +509,9 @@ fn keys_table<T: Serialize>(keys: &T) -> toml::Table {
     toml::Table::try_from(keys).expect("method keys serialise to a table")
 }
 
-/// Runs every method of the plan in its order; each one's outcome, in config order.
-pub fn run_all(plan: &Plan, context: &RunContext) -> Vec<Result<Computed>> {
+/// Runs every method of the plan in its order; each one's outcome, in config order, and the
+/// records of those that finished.
+pub fn run_all(plan: &Plan, context: &RunContext) -> (Vec<Result<Computed>>, Inputs) {
     let mut inputs = Inputs::default();
     let mut outcomes: Vec<Option<Result<Computed>>> = plan.methods.iter().map(|_| None).collect();
     for &k in &plan.order {
@@ -523,10 +532,11 @@ pub fn run_all(plan: &Plan, context: &RunContext) -> Vec<Result<Computed>> {
         }
         outcomes[k] = Some(outcome);
     }
-    outcomes
+    let outcomes = outcomes
         .into_iter()
         .map(|o| o.expect("every method runs once"))
-        .collect()
+        .collect();
+    (outcomes, inputs)
 }
 
 #[cfg(test)]

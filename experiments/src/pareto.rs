@@ -1,0 +1,222 @@
+//! `tisim pareto CONFIG --pairs PROBE:MODEL,...`: the Pareto frontiers of named pairs by a
+//! joint method of the config, with the deformed probe at every λ (the paper's Figs. 7–8).
+//!
+//! Writes to `RESULTS/NAME/pareto/`: `frontier.csv` (every λ of every pair), `frontier.png`
+//! (the frontiers on one plot, log-log), `morph-PROBE-MODEL.png` (the probe, deformed, at five
+//! λ values over the model's samples) and `morphs/PROBE-MODEL/` (the model's sample mesh and
+//! the deformed probe at every λ as OFF meshes). The methods the joint method starts from run
+//! first on the named shapes only (cached like any run).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, anyhow, bail};
+
+use crate::config::Config;
+use crate::dataset::{self, Shape};
+use crate::methods::joint::{Joint, Morph};
+use crate::methods::{self, RunContext};
+use crate::outputs::write_text;
+use crate::plots;
+use crate::progress::Progress;
+use crate::run::{RunOptions, resolve_data_dir};
+use crate::store::Cache;
+
+/// Runs `tisim pareto`; returns the folder written.
+pub fn pareto(
+    config_path: &std::path::Path,
+    options: &RunOptions,
+    pairs: &[String],
+    method: Option<&str>,
+) -> Result<PathBuf> {
+    let config = Config::load(config_path)?;
+    let data_dir = resolve_data_dir(&config, options)?;
+    let cache = Cache::new(options.results_root.join("cache"));
+    let out = options.results_root.join(&config.name).join("pareto");
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let progress = Progress::new(options.quiet);
+    let shapes = dataset::build(&config, data_dir.as_deref(), &cache, &progress)?;
+    let named = parse_pairs(pairs, &shapes)?;
+
+    // The joint method, then the methods it starts from.
+    let plan = methods::build(&config.methods, config.seed)?;
+    let joints: Vec<&str> = plan
+        .methods
+        .iter()
+        .filter(|m| m.kind() == "joint")
+        .map(|m| m.name())
+        .collect();
+    let chosen = match method {
+        Some(name) if joints.contains(&name) => name,
+        Some(name) => bail!(
+            "--method {name}: the config has no joint method of that name (it has {})",
+            list(&joints)
+        ),
+        None => *joints
+            .first()
+            .ok_or_else(|| anyhow!("the config has no method of kind \"joint\""))?,
+    };
+    let joint_entry = plan
+        .methods
+        .iter()
+        .find(|m| m.name() == chosen)
+        .expect("listed above");
+    let needs: Vec<String> = joint_entry.needs().into_iter().map(|n| n.method).collect();
+    let entries = |names: &[&str]| {
+        config
+            .methods
+            .iter()
+            .filter(|m| names.contains(&m.name().as_str()))
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    let need_names: Vec<&str> = needs.iter().map(String::as_str).collect();
+    let needs_plan = methods::build(&entries(&need_names), config.seed)?;
+    let joint_plan = methods::build(&entries(&[chosen]), config.seed);
+    // A joint method alone fails to build when it names others; build it with them.
+    let joint_plan = match joint_plan {
+        Ok(plan) => plan,
+        Err(_) => methods::build(
+            &entries(&[&[chosen], &need_names[..]].concat()),
+            config.seed,
+        )?,
+    };
+
+    // Only the named shapes take part.
+    let mut used: Vec<usize> = named.iter().flat_map(|&(i, j)| [i, j]).collect();
+    used.sort_unstable();
+    used.dedup();
+    let subset: Vec<Shape> = used.iter().map(|&k| shapes[k].clone()).collect();
+    let local = |k: usize| used.binary_search(&k).expect("a used shape");
+    let local_pairs: Vec<(usize, usize)> =
+        named.iter().map(|&(i, j)| (local(i), local(j))).collect();
+    let context = RunContext {
+        shapes: &subset,
+        cache: &cache,
+        out: &out,
+        progress: &progress,
+    };
+    let (outcomes, inputs) = methods::run_all(&needs_plan, &context);
+    for (m, outcome) in needs_plan.methods.iter().zip(outcomes) {
+        outcome.with_context(|| format!("{} (a start of {chosen})", m.name()))?;
+    }
+    let joint = joint_plan
+        .methods
+        .iter()
+        .find(|m| m.name() == chosen)
+        .and_then(|m| m.as_any().downcast_ref::<Joint>())
+        .expect("a joint method");
+    let stage = progress.stage(&format!("{chosen} frontiers"), local_pairs.len());
+    let morphs = joint.frontiers(&context, &inputs, &local_pairs)?;
+    stage.inc(local_pairs.len() as u64);
+    stage.finish();
+
+    let labels: Vec<String> = local_pairs
+        .iter()
+        .map(|&(i, j)| format!("{}-{}", subset[i].name, subset[j].name))
+        .collect();
+    write_text(&out.join("frontier.csv"), &frontier_csv(&labels, &morphs))?;
+    let curves: Vec<(String, Vec<(f64, f64)>)> = labels
+        .iter()
+        .zip(&morphs)
+        .map(|(l, m)| (l.clone(), m.frontier.normalized()))
+        .collect();
+    plots::frontier_plot(
+        &out.join("frontier"),
+        &config.output.formats,
+        chosen,
+        &curves,
+    )?;
+    for (label, morph) in labels.iter().zip(&morphs) {
+        write_morph_meshes(&out.join("morphs").join(label), morph)?;
+        plots::morph_picture(
+            &out.join(format!("morph-{label}")),
+            &config.output.formats,
+            label,
+            morph,
+        )?;
+    }
+    Ok(out)
+}
+
+fn list(names: &[&str]) -> String {
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
+}
+
+/// `PROBE:MODEL` names as shape indices.
+fn parse_pairs(pairs: &[String], shapes: &[Shape]) -> Result<Vec<(usize, usize)>> {
+    if pairs.is_empty() {
+        bail!("--pairs: name at least one pair, as PROBE:MODEL");
+    }
+    let find = |name: &str| {
+        shapes.iter().position(|s| s.name == name).ok_or_else(|| {
+            let names: Vec<&str> = shapes.iter().map(|s| s.name.as_str()).collect();
+            anyhow!(
+                "--pairs: the data set has no shape named '{name}' (it has {})",
+                names.join(", ")
+            )
+        })
+    };
+    pairs
+        .iter()
+        .map(|pair| {
+            let (probe, model) = pair
+                .split_once(':')
+                .ok_or_else(|| anyhow!("--pairs: '{pair}' is not PROBE:MODEL"))?;
+            let (i, j) = (find(probe)?, find(model)?);
+            if i == j {
+                bail!("--pairs: '{pair}' compares a shape with itself");
+            }
+            Ok((i, j))
+        })
+        .collect()
+}
+
+fn frontier_csv(labels: &[String], morphs: &[Morph]) -> String {
+    let mut text = String::from(
+        "pair,lambda,d_int,d_ext,non_dominated,start,outer_iterations,converged,scalar\n",
+    );
+    for (label, morph) in labels.iter().zip(morphs) {
+        let kept = morph.frontier.non_dominated();
+        for (p, (d_int, d_ext)) in morph
+            .frontier
+            .points
+            .iter()
+            .zip(morph.frontier.normalized())
+        {
+            text.push_str(&format!(
+                "{label},{},{d_int:e},{d_ext:e},{},{},{},{},{:e}\n",
+                p.lambda,
+                kept.contains(&(d_int, d_ext)),
+                p.start,
+                p.outer_iterations,
+                p.converged,
+                morph.value
+            ));
+        }
+    }
+    text
+}
+
+fn write_morph_meshes(folder: &std::path::Path, morph: &Morph) -> Result<()> {
+    std::fs::create_dir_all(folder)
+        .with_context(|| format!("cannot create {}", folder.display()))?;
+    let write = |name: String, points: &[[f64; 3]], triangles: &[[u32; 3]]| -> Result<()> {
+        let path = folder.join(name);
+        let mesh = mesh::Mesh::new(points.to_vec(), triangles.to_vec())
+            .with_context(|| format!("{}", path.display()))?;
+        mesh::write_mesh(&mesh, &path).with_context(|| format!("cannot write {}", path.display()))
+    };
+    write(
+        "model.off".into(),
+        &morph.model_points,
+        &morph.model_triangles,
+    )?;
+    for (k, p) in morph.frontier.points.iter().enumerate() {
+        write(format!("lambda-{k:02}.off"), &p.z, &morph.probe_triangles)?;
+    }
+    Ok(())
+}
