@@ -541,7 +541,24 @@ pub fn run_all(plan: &Plan, context: &RunContext) -> (Vec<Result<Computed>>, Inp
 
 #[cfg(test)]
 mod tests {
-    use super::dependency_order;
+    use super::{build, dependency_order};
+
+    #[test]
+    fn every_shipped_config_builds() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+        let mut checked = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let config = crate::config::Config::load(&path)
+                    .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+                build(&config.methods, config.seed)
+                    .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+                checked += 1;
+            }
+        }
+        assert!(checked >= 5, "{checked} configs found in {}", dir.display());
+    }
 
     #[test]
     fn dependencies_run_first_and_cycles_are_named() {
