@@ -168,6 +168,12 @@ n_eigenvalues = 6
 kind = "gmds"
 n_samples = 60
 n_probe = 15
+[[methods]]
+kind = "joint"
+n_samples = 60
+n_probe = 15
+lambdas = [1.0]
+init = ["icp", "gmds"]
 [output]
 plots = false
 "#;
@@ -238,6 +244,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
             "d2",
             "farthest-point",
             "icp-samples",
+            "joint-shape",
             "mesh",
             "pairs",
             "sampled-surface",
