@@ -60,6 +60,7 @@ n_probe = 25
 kind = "joint"
 n_samples = 100
 n_probe = 25
+n_coarse = 10
 lambdas = [1.0, 10.0]
 init = ["identity", "icp", "gmds"]
 [output]
@@ -402,8 +403,8 @@ fn config_errors_name_the_key() {
         "{unfit_init}"
     );
     let other_samples = run_err(&TINY.replace(
-        "n_samples = 100\nn_probe = 25\nlambdas",
-        "n_samples = 90\nn_probe = 25\nlambdas",
+        "n_samples = 100\nn_probe = 25\nn_coarse",
+        "n_samples = 90\nn_probe = 25\nn_coarse",
     ));
     assert!(
         other_samples.contains("init = \"gmds\": its n_samples is 100"),

@@ -8,6 +8,7 @@
 //! `JOINT_SOLVER=lbfgs` and `JOINT_SAFEGUARD=0` override the defaults (the comparisons behind
 //! them); `JOINT_MISFIT=point` the paper's misfit of eq. 29; `JOINT_CLOSEST=inverse-distance` takes the paper's closest-point rule;
 //! `JOINT_MAX_INNER`, `JOINT_MAX_OUTER` and `JOINT_TOLERANCE` set those parameters;
+//! `JOINT_COARSE=25` fits a coarse level of that many points first at each λ;
 //! `JOINT_BENCH_PAIRS=3` runs the first pairs only.
 #![allow(clippy::print_stdout, missing_docs)]
 
@@ -16,7 +17,10 @@ mod common;
 
 use std::time::Instant;
 
-use joint::{ClosestPoint, JointParams, Scalarization, Solver, default_lambdas, fit, frontier};
+use joint::{
+    ClosestPoint, JointParams, Scalarization, Solver, default_lambdas, fit, frontier,
+    frontier_multiresolution,
+};
 
 const PAIRS: [(&str, &str); 7] = [
     ("michael1", "michael0"),
@@ -55,7 +59,8 @@ fn main() {
     if let Some(v) = number("JOINT_TOLERANCE") {
         params.tolerance = v;
     }
-    println!("{params:?}");
+    let coarse = number("JOINT_COARSE").map(|n| n as usize);
+    println!("{params:?} coarse level: {coarse:?}");
     let lambdas = default_lambdas();
     println!(
         "| probe → model | ms one λ (λ=1) | ms frontier | outer iterations | ms per outer iteration | paths | closest points | inner solver | evaluations per outer | λ-norm | area | equal | utopia |"
@@ -75,8 +80,20 @@ fn main() {
         let started = Instant::now();
         let single = fit(&probe.probe, &model.model, &x, 1.0, &params).expect("fits");
         let single_ms = started.elapsed().as_secs_f64() * 1e3;
+        let levels = coarse.map(|n| probe.levels(n));
         let started = Instant::now();
-        let f = frontier(&probe.probe, &model.model, &[x], &lambdas, &params).expect("fits");
+        let f = match &levels {
+            Some(levels) => frontier_multiresolution(
+                &probe.probe,
+                levels,
+                &model.model,
+                &[x],
+                &lambdas,
+                &params,
+            ),
+            None => frontier(&probe.probe, &model.model, &[x], &lambdas, &params),
+        }
+        .expect("fits");
         let frontier_ms = started.elapsed().as_secs_f64() * 1e3;
         let per_outer = frontier_ms / f.outer_iterations as f64;
         let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() * 1e3 / frontier_ms;

@@ -5,6 +5,7 @@ use crate::cost::Terms;
 use crate::error::JointError;
 use crate::fit::{FitProfile, JointParams, check_start, fit};
 use crate::model::Model;
+use crate::multiresolution::Multiresolution;
 use crate::probe::Probe;
 
 /// The default sweep: 13 values of λ (as the paper's Fig. 7), spaced evenly in log λ from
@@ -91,6 +92,30 @@ pub fn frontier(
     lambdas: &[f64],
     params: &JointParams,
 ) -> Result<Frontier, JointError> {
+    sweep(probe, None, model, starts, lambdas, params)
+}
+
+/// [`frontier`] with a coarse level: at each λ the coarse probe is fitted first (from its own
+/// previous λ) and its motion carried to the probe, which starts from there.
+pub fn frontier_multiresolution(
+    probe: &Probe,
+    levels: &Multiresolution,
+    model: &Model,
+    starts: &[Vec<[f64; 3]>],
+    lambdas: &[f64],
+    params: &JointParams,
+) -> Result<Frontier, JointError> {
+    sweep(probe, Some(levels), model, starts, lambdas, params)
+}
+
+fn sweep(
+    probe: &Probe,
+    levels: Option<&Multiresolution>,
+    model: &Model,
+    starts: &[Vec<[f64; 3]>],
+    lambdas: &[f64],
+    params: &JointParams,
+) -> Result<Frontier, JointError> {
     if starts.is_empty() {
         return Err(JointError::Empty("the frontier needs at least one start"));
     }
@@ -105,7 +130,15 @@ pub fn frontier(
     let mut outer_iterations = 0;
     for (s, start) in starts.iter().enumerate() {
         let mut z = start.clone();
+        let mut coarse_z = levels.map(|l| start[..l.coarse().n_points()].to_vec());
         for (k, &lambda) in lambdas.iter().enumerate() {
+            if let (Some(levels), Some(before)) = (levels, coarse_z.as_mut()) {
+                let coarse = fit(levels.coarse(), model, before, lambda, params)?;
+                profile = profile.plus(&coarse.profile);
+                outer_iterations += coarse.outer_iterations;
+                z = levels.carry(&z, before, &coarse.z);
+                *before = coarse.z;
+            }
             let fitted = fit(probe, model, &z, lambda, params)?;
             profile = profile.plus(&fitted.profile);
             outer_iterations += fitted.outer_iterations;

@@ -11,7 +11,8 @@
 //! - [`Probe`]: N points, their edges and the reference distances D_X̂.
 //! - [`Model`]: M points and their triangles with closest-point queries ([`ClosestPoint`]).
 //! - [`fit`]: the iteration of section 4.3 at one λ ([`JointParams`], [`Fit`]).
-//! - [`frontier`]: a sweep over λ with continuation, from several starts ([`Frontier`]).
+//! - [`frontier`]: a sweep over λ with continuation, from several starts ([`Frontier`]);
+//!   [`frontier_multiresolution`] fits a coarse level first at each λ ([`Multiresolution`]).
 //! - [`Scalarization`]: the scalar distances of section 3.2 from one frontier.
 //!
 //! The crate knows nothing of ICP or GMDS: the starts (a rigidly moved probe, a probe placed
@@ -22,6 +23,7 @@ mod error;
 mod fit;
 mod frontier;
 mod model;
+mod multiresolution;
 mod path_tensor;
 mod probe;
 mod scalar;
@@ -29,7 +31,10 @@ mod scalar;
 pub use cost::{IntrinsicTerm, Misfit, Terms};
 pub use error::JointError;
 pub use fit::{Fit, FitProfile, JointParams, Solver, fit, terms};
-pub use frontier::{Frontier, FrontierPoint, default_lambdas, frontier, non_dominated};
+pub use frontier::{
+    Frontier, FrontierPoint, default_lambdas, frontier, frontier_multiresolution, non_dominated,
+};
 pub use model::{ClosestPoint, Model, closest_on_triangle};
+pub use multiresolution::Multiresolution;
 pub use probe::{Probe, Reference};
 pub use scalar::Scalarization;

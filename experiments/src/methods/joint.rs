@@ -46,6 +46,9 @@ struct Keys {
     /// Probe points per shape (the paper: 100).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_probe: Option<usize>,
+    /// Points of a coarse level fitted first at each λ (0: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_coarse: Option<usize>,
     /// D_X̂: `"graph"` (Dijkstra on the probe's edges) or `"fast-marching"` (on the surface).
     #[serde(skip_serializing_if = "Option::is_none")]
     reference: Option<ReferenceKind>,
@@ -156,6 +159,7 @@ pub struct Joint {
     name: String,
     sampling: geodesic::FarthestPointParams,
     n_probe: usize,
+    n_coarse: usize,
     reference: ReferenceKind,
     lambdas: Vec<f64>,
     scalarization: joint::Scalarization,
@@ -183,6 +187,12 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         bail!(
             "n_probe = {n_probe}: the probe needs at least 4 points and at most n_samples = {} (it is the first n_probe of the model's samples)",
             sampling.n_samples
+        );
+    }
+    let n_coarse = keys.n_coarse.unwrap_or(0);
+    if n_coarse != 0 && !(4..n_probe).contains(&n_coarse) {
+        bail!(
+            "n_coarse = {n_coarse}: 0 (no coarse level) or from 4 to fewer than n_probe = {n_probe}"
         );
     }
     let lambdas = keys.lambdas.unwrap_or_else(joint::default_lambdas);
@@ -260,6 +270,7 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         name: name.to_string(),
         sampling,
         n_probe,
+        n_coarse,
         reference: keys.reference.unwrap_or(ReferenceKind::Graph),
         lambdas,
         scalarization,
@@ -369,6 +380,9 @@ impl Record for JointRecord {
 /// A shape as the joint distance sees it: its probe and its model surface.
 pub struct JointShape {
     probe: joint::Probe,
+    /// The coarse level's edges (empty without one) and the level.
+    coarse_edges: Vec<[u32; 2]>,
+    levels: Option<joint::Multiresolution>,
     model: joint::Model,
     /// The probe's reference distances, when they come from the surface.
     given_reference: Option<ndarray::Array2<f64>>,
@@ -406,6 +420,31 @@ impl Joint {
                 })
             })
             .collect()
+    }
+
+    fn sweep(
+        &self,
+        probe: &JointShape,
+        model: &JointShape,
+        starts: &[Vec<[f64; 3]>],
+    ) -> Result<joint::Frontier> {
+        Ok(match &probe.levels {
+            Some(levels) => joint::frontier_multiresolution(
+                &probe.probe,
+                levels,
+                &model.model,
+                starts,
+                &self.lambdas,
+                &self.params,
+            )?,
+            None => joint::frontier(
+                &probe.probe,
+                &model.model,
+                starts,
+                &self.lambdas,
+                &self.params,
+            )?,
+        })
     }
 
     fn probe_sampling(&self) -> geodesic::FarthestPointParams {
@@ -514,6 +553,7 @@ struct Parts {
 
 fn shape_of(
     probe: Parts,
+    coarse: Option<(usize, Vec<[u32; 2]>)>,
     given_reference: Option<ndarray::Array2<f64>>,
     model: Parts,
 ) -> Result<JointShape> {
@@ -521,8 +561,15 @@ fn shape_of(
         Some(d) => joint::Reference::Given(d.clone()),
         None => joint::Reference::Graph,
     };
+    let probe = joint::Probe::new(probe.positions, &probe.edges, probe.triangles, reference)?;
+    let (levels, coarse_edges) = match coarse {
+        Some((n, edges)) => (Some(joint::Multiresolution::new(&probe, n, &edges)?), edges),
+        None => (None, Vec::new()),
+    };
     Ok(JointShape {
-        probe: joint::Probe::new(probe.positions, &probe.edges, probe.triangles, reference)?,
+        probe,
+        coarse_edges,
+        levels,
         model: joint::Model::new(model.positions, model.triangles)?,
         given_reference,
     })
@@ -558,6 +605,7 @@ impl Method for Joint {
             n_samples: Some(self.sampling.n_samples),
             geodesic: Some(GeodesicConfig::from_method(self.sampling.geodesic)),
             n_probe: Some(self.n_probe),
+            n_coarse: Some(self.n_coarse),
             reference: Some(self.reference),
             lambdas: Some(self.lambdas.clone()),
             scalarization: Some(scalarization),
@@ -590,9 +638,10 @@ impl Method for Joint {
     }
     fn describe_key(&self) -> String {
         format!(
-            "joint-shape v1 model={} probe={} reference={:?}",
+            "joint-shape v1 model={} probe={} coarse={} reference={:?}",
             self.sampling.sample_mesh_key(),
             self.probe_sampling().sample_mesh_key(),
+            self.n_coarse,
             self.reference
         )
     }
@@ -662,12 +711,20 @@ impl Method for Joint {
                 }
             }),
         };
+        let coarse = (self.n_coarse > 0).then(|| {
+            let sampling = geodesic::FarthestPointParams {
+                n_samples: self.n_coarse,
+                ..self.sampling
+            };
+            (self.n_coarse, sampling.sample_mesh(&shape.mesh).edges)
+        });
         shape_of(
             Parts {
                 positions: probe.positions,
                 edges: probe.edges,
                 triangles: probe.triangles,
             },
+            coarse,
             given_reference,
             Parts {
                 positions: model_positions,
@@ -689,7 +746,15 @@ impl Method for Joint {
             .usizes(&edges)
             .usizes(&flat3(shape.probe.triangles()))
             .points(shape.model.points())
-            .usizes(&flat3(shape.model.triangles()));
+            .usizes(&flat3(shape.model.triangles()))
+            .usizes(
+                &shape
+                    .coarse_edges
+                    .iter()
+                    .flatten()
+                    .map(|&v| v as usize)
+                    .collect::<Vec<_>>(),
+            );
         match &shape.given_reference {
             Some(d) => out.bool(true).f64s(&d.iter().copied().collect::<Vec<_>>()),
             None => out.bool(false),
@@ -701,6 +766,7 @@ impl Method for Joint {
         let probe_triangles = input.usizes()?;
         let model_positions = input.points()?;
         let model_triangles = input.usizes()?;
+        let coarse_edges = input.usizes()?;
         let given = if input.bool()? {
             let values = input.f64s()?;
             let n = probe_positions.len();
@@ -713,7 +779,9 @@ impl Method for Joint {
         let sound = probe_positions.len() == self.n_probe
             && fits(&edges, probe_positions.len(), 2)
             && fits(&probe_triangles, probe_positions.len(), 3)
-            && fits(&model_triangles, model_positions.len(), 3);
+            && fits(&model_triangles, model_positions.len(), 3)
+            && fits(&coarse_edges, self.n_coarse, 2)
+            && (self.n_coarse == 0) == coarse_edges.is_empty();
         if !sound {
             return None;
         }
@@ -726,12 +794,20 @@ impl Method for Joint {
             .chunks(2)
             .map(|e| [e[0] as u32, e[1] as u32])
             .collect();
+        let coarse = (self.n_coarse > 0).then(|| {
+            let edges = coarse_edges
+                .chunks(2)
+                .map(|e| [e[0] as u32, e[1] as u32])
+                .collect();
+            (self.n_coarse, edges)
+        });
         shape_of(
             Parts {
                 positions: probe_positions,
                 edges,
                 triangles: to3(probe_triangles),
             },
+            coarse,
             given,
             Parts {
                 positions: model_positions,
@@ -749,7 +825,7 @@ impl Method for Joint {
         inputs: &Inputs,
     ) -> Result<JointRecord> {
         let starts = self.starts(a, b, pair, inputs)?;
-        let frontier = joint::frontier(&a.probe, &b.model, &starts, &self.lambdas, &self.params)?;
+        let frontier = self.sweep(a, b, &starts)?;
         let normalized = frontier.normalized();
         Ok(JointRecord {
             scale: frontier.scale,

@@ -11,6 +11,7 @@ use mesh::{RepairOptions, read_mesh};
 /// A shape as both probe and model.
 pub struct Prepared {
     pub name: String,
+    pub mesh: mesh::Mesh,
     pub probe: Probe,
     pub model: Model,
 }
@@ -24,8 +25,10 @@ pub fn prepare(path: &Path, n_probe: usize, n_samples: usize) -> Prepared {
     };
     let probe = sampling(n_probe).sample_mesh(&mesh);
     let model = sampling(n_samples).sample_mesh(&mesh);
+    assert_eq!(probe.samples[..], model.samples[..n_probe], "a prefix");
     Prepared {
         name: path.file_stem().unwrap().to_string_lossy().into_owned(),
+        mesh,
         probe: Probe::new(
             probe.positions,
             &probe.edges,
@@ -34,6 +37,18 @@ pub fn prepare(path: &Path, n_probe: usize, n_samples: usize) -> Prepared {
         )
         .expect("a connected probe"),
         model: Model::new(model.positions, model.triangles).expect("a model"),
+    }
+}
+
+impl Prepared {
+    /// The probe's first `n` points as a coarse level, with their own sample mesh's edges.
+    pub fn levels(&self, n: usize) -> joint::Multiresolution {
+        let coarse = FarthestPointParams {
+            n_samples: n,
+            ..FarthestPointParams::default()
+        }
+        .sample_mesh(&self.mesh);
+        joint::Multiresolution::new(&self.probe, n, &coarse.edges).expect("a coarse level")
     }
 }
 
