@@ -140,16 +140,7 @@ fn real_main() -> Result<ExitCode> {
                     .build_global()
                     .context("cannot set up worker threads")?;
             }
-            let data_dir =
-                data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from));
-            let out = run::run(
-                &config,
-                &run::RunOptions {
-                    results_root: results,
-                    data_dir,
-                    quiet,
-                },
-            )?;
+            let out = run::run(&config, &run_options(results, data_dir, quiet))?;
             println!("results in {}", out.display());
             println!(
                 "{}",
@@ -165,18 +156,8 @@ fn real_main() -> Result<ExitCode> {
             data_dir,
             quiet,
         } => {
-            let data_dir =
-                data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from));
-            let out = pareto::pareto(
-                &config,
-                &run::RunOptions {
-                    results_root: results,
-                    data_dir,
-                    quiet,
-                },
-                &pairs,
-                method.as_deref(),
-            )?;
+            let options = run_options(results, data_dir, quiet);
+            let out = pareto::pareto(&config, &options, &pairs, method.as_deref())?;
             println!("frontiers in {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
@@ -212,6 +193,15 @@ fn real_main() -> Result<ExitCode> {
             weld(&input, &output, &params, report)?;
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+/// The options of `run` and `pareto`: the data directory from the flag, else the environment.
+fn run_options(results: PathBuf, data_dir: Option<PathBuf>, quiet: bool) -> run::RunOptions {
+    run::RunOptions {
+        results_root: results,
+        data_dir: data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from)),
+        quiet,
     }
 }
 
