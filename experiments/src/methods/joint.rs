@@ -845,3 +845,84 @@ impl Method for Joint {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A joint method of these keys (besides small sample counts).
+    fn joint(extra: &str) -> Box<dyn Configured> {
+        let keys: toml::Table =
+            toml::from_str(&format!("n_samples = 50\nn_probe = 10\n{extra}")).expect("valid TOML");
+        parse("joint", &keys, 1).expect("valid keys")
+    }
+
+    fn as_joint(method: &dyn Configured) -> &Joint {
+        method
+            .as_any()
+            .downcast_ref::<Joint>()
+            .expect("a joint method")
+    }
+
+    fn record() -> JointRecord {
+        let point = |lambda, intrinsic, extrinsic| JointPoint {
+            lambda,
+            intrinsic,
+            extrinsic,
+            start: 0,
+            outer_iterations: 3,
+            converged: true,
+        };
+        JointRecord {
+            scale: 2.5,
+            points: vec![
+                point(0.1, 0.0, 2.0),
+                point(1.0, 1.0, 1.0),
+                point(10.0, 2.0, 0.0),
+            ],
+        }
+    }
+
+    #[test]
+    fn records_round_trip_and_empty_ones_are_refused() {
+        let mut out = Encoder::new();
+        record().encode(&mut out);
+        let bytes = out.finish();
+        let mut input = Decoder::new(&bytes);
+        assert_eq!(JointRecord::decode(&mut input), Some(record()));
+        let mut out = Encoder::new();
+        out.f64(1.0).usize(0);
+        let bytes = out.finish();
+        assert_eq!(JointRecord::decode(&mut Decoder::new(&bytes)), None);
+    }
+
+    #[test]
+    fn scalarisations_share_records_and_read_them_differently() {
+        let (norm, area) = (joint(""), joint("scalarization = \"area\""));
+        assert_eq!(norm.compare_key(), area.compare_key());
+        assert_ne!(norm.compare_key(), joint("lambdas = [1.0]").compare_key());
+        let r = record();
+        // The straight frontier from (0, 2) to (2, 0): min(d_int + d_ext) = 2, area 2, and the
+        // equal point 1.
+        assert_eq!(as_joint(norm.as_ref()).distance(&r), 2.0);
+        assert_eq!(as_joint(area.as_ref()).distance(&r), 2.0);
+        let equal = joint("scalarization = \"equal\"");
+        assert_eq!(as_joint(equal.as_ref()).distance(&r), 1.0);
+    }
+
+    #[test]
+    fn bad_keys_are_named() {
+        let error = |extra: &str| {
+            let keys: toml::Table =
+                toml::from_str(&format!("n_samples = 50\nn_probe = 10\n{extra}")).unwrap();
+            format!("{:#}", parse("joint", &keys, 1).err().expect("an error"))
+        };
+        assert!(error("lambdas = []").contains("lambdas"));
+        assert!(error("lambdas = [-1.0]").contains("-1"));
+        assert!(error("init = [\"icp\", \"icp\"]").contains("twice"));
+        assert!(error("epsilon = 0.1").contains("fixed-intrinsic"));
+        assert!(error("closest_k = 4").contains("inverse-distance"));
+        assert!(error("n_coarse = 20").contains("n_coarse"));
+        assert!(error("solver = \"newton\"").contains("solver"));
+    }
+}
