@@ -2,7 +2,9 @@
 //!
 //! - MDS maps: one colour per class, welded shapes as hollow markers (the paper's Figs. 10–13).
 //! - ROC curves of all methods on one plot: FRR against FAR, with the EER diagonal.
-//! - Heat maps of distance matrices with the classes in blocks.
+//! - Heat maps of distance matrices with the classes in blocks, named on both axes, and a
+//!   colour scale in the matrix's units.
+//! - The joint distance's Pareto frontiers (Fig. 7) and morphs (Fig. 8), for `tisim pareto`.
 
 use std::path::Path;
 use std::sync::Once;
@@ -11,6 +13,7 @@ use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use eval::{DistanceMatrix, MdsEmbedding, RocCurve};
 
@@ -273,11 +276,13 @@ impl Figure for HeatMap<'_> {
             .cloned()
             .fold(0.0, f64::max)
             .max(1e-300);
-        let mut chart = ChartBuilder::on(area)
+        let (width, _) = area.dim_in_pixel();
+        let (main, bar) = area.split_horizontally(width.saturating_sub(110));
+        let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, (FONT, 20))
             .margin(12)
-            .x_label_area_size(10)
-            .y_label_area_size(10)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
             .build_cartesian_2d(0.0..n as f64, 0.0..n as f64)
             .map_err(err)?;
         chart
@@ -294,7 +299,7 @@ impl Figure for HeatMap<'_> {
                     }),
             )
             .map_err(err)?;
-        // Block borders between classes.
+        // Block borders between classes, and each class's name beside its block on both axes.
         let mut boundaries = vec![0usize];
         for r in 1..n {
             if self.matrix.classes()[order[r]] != self.matrix.classes()[order[r - 1]] {
@@ -302,6 +307,18 @@ impl Figure for HeatMap<'_> {
             }
         }
         boundaries.push(n);
+        let base = main.get_base_pixel();
+        let label = |text: &str, (x, y): (i32, i32), anchor| {
+            let style = TextStyle::from((FONT, 13).into_font())
+                .color(&BLACK)
+                .pos(anchor);
+            main.draw(&Text::new(
+                text.to_string(),
+                (x - base.0, y - base.1),
+                style,
+            ))
+            .map_err(err)
+        };
         for w in boundaries.windows(2) {
             let (lo, hi) = (w[0] as f64, w[1] as f64);
             let (top, bottom) = (n as f64 - lo, n as f64 - hi);
@@ -311,12 +328,53 @@ impl Figure for HeatMap<'_> {
                     WHITE.stroke_width(2),
                 )))
                 .map_err(err)?;
+            let class = &self.matrix.classes()[order[w[0]]];
+            let middle = 0.5 * (lo + hi);
+            let (x, y) = chart.backend_coord(&(middle, 0.0));
+            label(class, (x, y + 6), Pos::new(HPos::Center, VPos::Top))?;
+            let (x, y) = chart.backend_coord(&(0.0, n as f64 - middle));
+            label(class, (x - 6, y), Pos::new(HPos::Right, VPos::Center))?;
         }
+        // The colour scale, in the matrix's units.
+        let mut scale = ChartBuilder::on(&bar)
+            .margin_top(60)
+            .margin_bottom(52)
+            .margin_right(12)
+            .y_label_area_size(62)
+            .build_cartesian_2d(0.0..1.0, 0.0..max)
+            .map_err(err)?;
+        scale
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_labels(6)
+            .y_label_formatter(&|v| {
+                // Joint distances are squared relative lengths (10⁻⁵…); others are near 1.
+                if !(1e-2..1e4).contains(&max) {
+                    format!("{v:.2e}")
+                } else {
+                    format!("{v:.3}")
+                }
+            })
+            .label_style((FONT, 12))
+            .draw()
+            .map_err(err)?;
+        let steps = 100;
+        scale
+            .draw_series((0..steps).map(|k| {
+                let (lo, hi) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+                Rectangle::new(
+                    [(0.0, lo * max), (1.0, hi * max)],
+                    ramp(0.5 * (lo + hi)).filled(),
+                )
+            }))
+            .map_err(err)?;
         Ok(())
     }
 }
 
-/// A heat map of one distance matrix, classes in blocks (dark: near, yellow: far).
+/// A heat map of one distance matrix, classes in blocks named on both axes (dark: near,
+/// yellow: far), with its colour scale.
 pub fn heat_map(
     stem: &Path,
     formats: &[String],
@@ -324,7 +382,7 @@ pub fn heat_map(
     matrix: &DistanceMatrix,
 ) -> Result<()> {
     let title = format!("{method}: distances, classes in blocks (dark = near)");
-    render(stem, formats, (760, 800), &HeatMap { title, matrix })
+    render(stem, formats, (880, 800), &HeatMap { title, matrix })
 }
 
 struct FrontierPlot<'a> {
