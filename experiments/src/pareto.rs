@@ -71,15 +71,11 @@ pub fn pareto(
     };
     let need_names: Vec<&str> = needs.iter().map(String::as_str).collect();
     let needs_plan = methods::build(&entries(&need_names), config.seed)?;
-    let joint_plan = methods::build(&entries(&[chosen]), config.seed);
-    // A joint method alone fails to build when it names others; build it with them.
-    let joint_plan = match joint_plan {
-        Ok(plan) => plan,
-        Err(_) => methods::build(
-            &entries(&[&[chosen], &need_names[..]].concat()),
-            config.seed,
-        )?,
-    };
+    // The joint method is built with the methods it names, which its checks require.
+    let joint_plan = methods::build(
+        &entries(&[&[chosen], &need_names[..]].concat()),
+        config.seed,
+    )?;
 
     // Only the named shapes take part.
     let mut used: Vec<usize> = named.iter().flat_map(|&(i, j)| [i, j]).collect();

@@ -472,7 +472,7 @@ impl Figure for MorphPicture<'_> {
             (0..5).map(|k| k * (points.len() - 1) / 4).collect()
         };
         // Seen along the model's least principal axis: its two widest directions in the plane.
-        let (centre, axes) = principal_axes(&self.morph.model_points);
+        let (centre, axes) = icp::principal_frame(&self.morph.model_points);
         let project = |p: [f64; 3]| {
             let d = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
             let along = |a: [f64; 3]| d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
@@ -532,30 +532,6 @@ impl Figure for MorphPicture<'_> {
         }
         Ok(())
     }
-}
-
-/// A point set's centroid and principal axes (rows, by decreasing variance).
-fn principal_axes(points: &[[f64; 3]]) -> ([f64; 3], [[f64; 3]; 3]) {
-    let n = points.len().max(1) as f64;
-    let mut centre = [0.0; 3];
-    for p in points {
-        for m in 0..3 {
-            centre[m] += p[m] / n;
-        }
-    }
-    let mut covariance = [[0.0; 3]; 3];
-    for p in points {
-        for a in 0..3 {
-            for b in 0..3 {
-                covariance[a][b] += (p[a] - centre[a]) * (p[b] - centre[b]) / n;
-            }
-        }
-    }
-    let (values, vectors) = mesh::symmetric_eigen(covariance);
-    let mut order = [0, 1, 2];
-    order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
-    let column = |k: usize| [vectors[0][k], vectors[1][k], vectors[2][k]];
-    (centre, order.map(column))
 }
 
 /// The deformed probe at five λ values over the model (the paper's Fig. 8).

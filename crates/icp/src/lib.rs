@@ -13,4 +13,4 @@ pub use icp::{
     Alignment, ExtrinsicDistances, IcpError, IcpParams, IcpVariant, align, align_from,
     extrinsic_distances,
 };
-pub use target::IcpTarget;
+pub use target::{IcpTarget, principal_frame};

@@ -54,8 +54,8 @@ pub struct JointParams {
     pub max_inner: usize,
     /// Stop when the RMS change of Z in an outer iteration is below this share of the probe's
     /// diameter (default 10⁻³: about 1% of the spacing of 100 probe samples on a body-like
-    /// shape; on the benchmark's pairs the scalar distances are then within about 10% of those
-    /// at 10⁻⁵, at a quarter of the time).
+    /// shape; on the benchmark's first five pairs the λ-norm is then within 4–24% of its value
+    /// at 10⁻⁵, in a quarter of the time or less).
     pub tolerance: f64,
     /// Accept a new Z only if the true cost (with Y* and 𝓘 recomputed there) fell, halving the
     /// step up to four times otherwise (the paper's optional safeguard; on by default because
