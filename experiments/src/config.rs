@@ -101,6 +101,14 @@ pub struct SourceConfig {
     /// Prefix for the shape names of this group (to keep names unique across groups).
     #[serde(default)]
     pub name_prefix: String,
+    /// Factor applied to this group's coordinates when read, before `preprocess.scale`: brings
+    /// sources in different units to one (with `preprocess.scale = "none"`). Default 1.
+    #[serde(default = "unit_factor")]
+    pub scale: f64,
+}
+
+fn unit_factor() -> f64 {
+    1.0
 }
 
 /// Scale normalisation.
@@ -321,6 +329,10 @@ pub struct OutputConfig {
     /// Plot formats: `png`, `svg`.
     #[serde(default = "default_formats")]
     pub formats: Vec<String>,
+    /// Also draw the ROC curves with FAR on a log axis (`roc-log.*`), where the low-FAR end that
+    /// separates good methods is visible.
+    #[serde(default)]
+    pub roc_log_far: bool,
 }
 
 fn yes() -> bool {
@@ -335,6 +347,7 @@ impl Default for OutputConfig {
         Self {
             plots: true,
             formats: default_formats(),
+            roc_log_far: false,
         }
     }
 }
@@ -421,6 +434,14 @@ impl Config {
                     bail!(
                         "dataset.sources: kind = \"files\" needs at least one [[dataset.sources]]"
                     );
+                }
+                for (k, source) in d.sources.iter().enumerate() {
+                    if !(source.scale.is_finite() && source.scale > 0.0) {
+                        bail!(
+                            "dataset.sources[{k}].scale = {}: expected a factor > 0",
+                            source.scale
+                        );
+                    }
                 }
             }
         }

@@ -37,7 +37,14 @@ pub struct Shape {
     pub scale_factor: f64,
     /// The welds, for a welded variant.
     pub welds: Option<WeldRecord>,
+    /// How much the welds shortened the original's geodesics, for a welded variant.
+    pub shortening: Option<datasets::GeodesicShortening>,
 }
+
+/// Sources of the shortening report: 16 farthest-point sources reach every part of a shape
+/// (their covering radius is about a quarter of its diameter), so a weld that shortens paths
+/// anywhere shortens some of theirs; each costs two geodesic fields on the full mesh.
+const SHORTENING_SOURCES: usize = 16;
 
 /// A weld summary as it appears in the manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -93,6 +100,8 @@ struct Pending {
     name: String,
     class: String,
     source: Source,
+    /// The source's `scale`, applied before the normalisation.
+    scale: f64,
 }
 
 enum Source {
@@ -110,6 +119,7 @@ fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
                     name: shape.name,
                     class: shape.class,
                     source: Source::Generated(shape.mesh),
+                    scale: 1.0,
                 });
             }
         }
@@ -163,6 +173,7 @@ fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
                         name: format!("{}{stem}", source.name_prefix),
                         class,
                         source: Source::File(path),
+                        scale: source.scale,
                     });
                 }
             }
@@ -227,7 +238,13 @@ pub fn build(
                     (m, "generated".to_string(), hash, "no repairs".to_string())
                 }
             };
-            let (mesh, scale_factor) = raw.normalized(normalization);
+            let raw = if p.scale == 1.0 {
+                raw
+            } else {
+                raw.scaled(p.scale)
+            };
+            let (mesh, normalization_factor) = raw.normalized(normalization);
+            let scale_factor = p.scale * normalization_factor;
             bar.inc(1);
             Ok(Shape {
                 name: p.name,
@@ -240,6 +257,7 @@ pub fn build(
                 repairs,
                 scale_factor,
                 welds: None,
+                shortening: None,
             })
         })
         .collect::<Result<_>>()?;
@@ -298,16 +316,73 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
     }
     let mesh = datasets::weld_pairs(&shape.mesh, &record.pairs)
         .with_context(|| format!("welding {}", shape.name))?;
+    let hash = mesh_hash(&mesh);
+    let shortening = geodesic_shortening(shape, &mesh, &hash, welding, cache)?;
     Ok(Some(Shape {
         name: format!("{}-welded", shape.name),
         class: shape.class.clone(),
         welded: true,
-        hash: mesh_hash(&mesh),
+        hash,
         mesh,
         source: format!("weld of {}", shape.name),
         input_hash: shape.input_hash.clone(),
         repairs: shape.repairs.clone(),
         scale_factor: shape.scale_factor,
         welds: Some(record),
+        shortening: Some(shortening),
     }))
+}
+
+/// The shortening report of `welded` (hash `welded_hash`), a welded variant of `shape`; cached.
+fn geodesic_shortening(
+    shape: &Shape,
+    welded: &mesh::Mesh,
+    welded_hash: &str,
+    welding: &WeldingConfig,
+    cache: &Cache,
+) -> Result<datasets::GeodesicShortening> {
+    let method = welding.geodesic.method();
+    let key = sha256_hex(
+        format!(
+            "{}|{welded_hash}|{}|{SHORTENING_SOURCES}|shortening v1",
+            shape.hash,
+            method.name()
+        )
+        .as_bytes(),
+    );
+    if let Some(cached) = cache.get("weld-shortening", &key, decode_shortening) {
+        return Ok(cached);
+    }
+    let shortening = datasets::geodesic_shortening(&shape.mesh, welded, SHORTENING_SOURCES, method)
+        .with_context(|| format!("measuring the welds of {}", shape.name))?;
+    cache.put("weld-shortening", &key, &encode_shortening(&shortening))?;
+    Ok(shortening)
+}
+
+fn encode_shortening(s: &datasets::GeodesicShortening) -> Vec<u8> {
+    let mut out = Encoder::new();
+    out.usize(s.n_sources)
+        .usize(s.n_pairs)
+        .f64s(&[s.mean, s.share_shortened, s.max])
+        .usize(s.newly_connected);
+    out.finish()
+}
+
+fn decode_shortening(bytes: &[u8]) -> Option<datasets::GeodesicShortening> {
+    let mut input = Decoder::new(bytes);
+    let n_sources = input.usize()?;
+    let n_pairs = input.usize()?;
+    let figures = input.f64s()?;
+    let newly_connected = input.usize()?;
+    let [mean, share_shortened, max] = figures[..] else {
+        return None;
+    };
+    input.finish(datasets::GeodesicShortening {
+        n_sources,
+        n_pairs,
+        mean,
+        share_shortened,
+        max,
+        newly_connected,
+    })
 }

@@ -193,33 +193,68 @@ pub fn mds_map(
 
 struct RocPlot<'a> {
     curves: &'a [(String, RocCurve)],
+    log_far: bool,
 }
 
 impl Figure for RocPlot<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         area.fill(&WHITE).map_err(err)?;
+        // On the log axis FAR runs from one false acceptance (1 / different-class pairs) to 1;
+        // a point with no false acceptance sits at that floor.
+        let n_different = self
+            .curves
+            .iter()
+            .map(|(_, c)| c.n_different)
+            .max()
+            .unwrap_or(1)
+            .max(2);
+        let floor = (1.0 / n_different as f64).log10();
+        let far = |x: f64| {
+            if self.log_far {
+                x.max(1.0 / n_different as f64).log10()
+            } else {
+                x
+            }
+        };
+        let (x_range, x_desc) = if self.log_far {
+            (floor..0.0, "log10 FAR")
+        } else {
+            (0.0..1.0, "FAR")
+        };
         let mut chart = ChartBuilder::on(area)
             .caption("ROC: false rejection against false acceptance", (FONT, 20))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .build_cartesian_2d(x_range, 0.0..1.0)
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc("FAR")
+            .x_desc(x_desc)
             .y_desc("FRR")
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 15))
             .light_line_style(BLACK.mix(0.05))
             .draw()
             .map_err(err)?;
+        // The line FAR = FRR: each curve crosses it at its EER.
+        let diagonal: Vec<(f64, f64)> = (0..=200)
+            .map(|k| {
+                let t = if self.log_far {
+                    10f64.powf(floor * (1.0 - k as f64 / 200.0))
+                } else {
+                    k as f64 / 200.0
+                };
+                (far(t), t)
+            })
+            .collect();
         chart
-            .draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.3)))
+            .draw_series(LineSeries::new(diagonal, BLACK.mix(0.3)))
             .map_err(err)?;
         for (k, (name, curve)) in self.curves.iter().enumerate() {
             let color = palette(k);
-            let points: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.far, p.frr)).collect();
+            let points: Vec<(f64, f64)> =
+                curve.points.iter().map(|p| (far(p.far), p.frr)).collect();
             chart
                 .draw_series(LineSeries::new(points, color.stroke_width(2)))
                 .map_err(err)?
@@ -232,9 +267,14 @@ impl Figure for RocPlot<'_> {
     }
 }
 
-/// The ROC curves of all methods on one plot.
-pub fn roc_plot(stem: &Path, formats: &[String], curves: &[(String, RocCurve)]) -> Result<()> {
-    render(stem, formats, (750, 700), &RocPlot { curves })
+/// The ROC curves of all methods on one plot, FAR on a linear or (`log_far`) a log axis.
+pub fn roc_plot(
+    stem: &Path,
+    formats: &[String],
+    curves: &[(String, RocCurve)],
+    log_far: bool,
+) -> Result<()> {
+    render(stem, formats, (750, 700), &RocPlot { curves, log_far })
 }
 
 struct HeatMap<'a> {

@@ -63,6 +63,9 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         );
     }
     write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
+    if shapes.iter().any(|s| s.welded) {
+        write_text(&out.join("welds.csv"), &welds_csv(&shapes))?;
+    }
 
     // A method that fails (a shape it cannot describe, say) is reported and skipped: the other
     // methods' results are still written, and finished work stays in the cache. A method that
@@ -99,7 +102,10 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
             .iter()
             .map(|r| (r.name.clone(), r.roc.clone()))
             .collect();
-        plots::roc_plot(&out.join("roc"), &config.output.formats, &curves)?;
+        plots::roc_plot(&out.join("roc"), &config.output.formats, &curves, false)?;
+        if config.output.roc_log_far {
+            plots::roc_plot(&out.join("roc-log"), &config.output.formats, &curves, true)?;
+        }
         bar.inc(1);
         for r in &results {
             let embedding = eval::classical_mds(&r.matrix, 2)?;
@@ -248,6 +254,78 @@ fn shapes_csv(shapes: &[Shape]) -> String {
     text
 }
 
+/// One row per welded shape: its welds and how much they shortened its geodesics.
+fn welds_csv(shapes: &[Shape]) -> String {
+    let mut text = String::from(
+        "name,class,welds,requested,max_gap,mean_shortening,share_shortened,max_shortening,newly_connected_pairs\n",
+    );
+    for s in shapes.iter().filter(|s| s.welded) {
+        let (Some(w), Some(g)) = (&s.welds, &s.shortening) else {
+            continue;
+        };
+        let max_gap = w.gaps.iter().copied().fold(0.0, f64::max);
+        text.push_str(&format!(
+            "{},{},{},{},{max_gap:.6},{:.6},{:.6},{:.6},{}\n",
+            s.name,
+            s.class,
+            w.pairs.len(),
+            w.requested,
+            g.mean,
+            g.share_shortened,
+            g.max,
+            g.newly_connected
+        ));
+    }
+    text
+}
+
+/// The report's section on welded shapes, or nothing when there are none.
+fn welds_md(shapes: &[Shape]) -> String {
+    let welded: Vec<&Shape> = shapes.iter().filter(|s| s.welded).collect();
+    let Some(n_sources) = welded
+        .iter()
+        .find_map(|s| s.shortening.map(|g| g.n_sources))
+    else {
+        return String::new();
+    };
+    let mut text = format!(
+        "## Welded shapes\n\nHow much each variant's welds shortened its geodesics: from {n_sources} farthest-point sources to every vertex, the relative shortening 1 - d_welded / d_original (mean, share of pairs shortened by more than {}%, largest). Per-class means at the end.\n\n| shape | welds | weld geodesic before → after | mean % | shortened pairs % | max % |\n|---|---:|---|---:|---:|---:|\n",
+        100.0 * datasets::SHORTENED_BY
+    );
+    let mut by_class: std::collections::BTreeMap<&str, Vec<f64>> = Default::default();
+    for s in &welded {
+        let (Some(w), Some(g)) = (&s.welds, &s.shortening) else {
+            continue;
+        };
+        let geodesics: Vec<String> = w
+            .geodesic_before
+            .iter()
+            .zip(&w.geodesic_after)
+            .map(|(b, a)| format!("{b:.3} → {a:.3}"))
+            .collect();
+        text.push_str(&format!(
+            "| {} | {} | {} | {:.2} | {:.1} | {:.1} |\n",
+            s.name,
+            w.pairs.len(),
+            geodesics.join(", "),
+            100.0 * g.mean,
+            100.0 * g.share_shortened,
+            100.0 * g.max
+        ));
+        by_class.entry(&s.class).or_default().push(g.mean);
+    }
+    text.push_str("\n| class | welded shapes | mean shortening % |\n|---|---:|---:|\n");
+    for (class, means) in by_class {
+        text.push_str(&format!(
+            "| {class} | {} | {:.2} |\n",
+            means.len(),
+            100.0 * means.iter().sum::<f64>() / means.len() as f64
+        ));
+    }
+    text.push('\n');
+    text
+}
+
 fn percent(x: f64) -> String {
     format!("{:.2}", 100.0 * x)
 }
@@ -329,6 +407,7 @@ fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> Str
     text.push_str("## Summary\n\n");
     text.push_str(&summary_md(results, false));
     text.push_str("\nEER: equal error rate of the ROC over all pairs i < j (see the `eval` crate's `roc` module). NN, FT, ST, DCG: retrieval scores of the Princeton Shape Benchmark.\n\n");
+    text.push_str(&welds_md(shapes));
     if config.output.plots {
         let ext = if config.output.formats.iter().any(|f| f == "png") {
             "png"
@@ -336,6 +415,9 @@ fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> Str
             "svg"
         };
         text.push_str(&format!("## ROC curves\n\n![ROC](roc.{ext})\n\n"));
+        if config.output.roc_log_far {
+            text.push_str(&format!("![ROC, log FAR](roc-log.{ext})\n\n"));
+        }
         for r in results {
             text.push_str(&format!(
                 "## {}\n\n![MDS map](mds-{}.{ext})\n\n![Distances](heatmap-{}.{ext})\n\n",
@@ -343,7 +425,7 @@ fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> Str
             ));
         }
     }
-    text.push_str("Files: `distances/METHOD.csv` and `.npy` (symmetric matrices, rows and columns in the order of `shapes.csv`; for asymmetric methods also `METHOD.directed.*`, row i the distance from shape i to each shape), `summary.csv`, `manifest.json` (inputs, parameters, timings), `config.toml` (the resolved config).\n");
+    text.push_str("Files: `distances/METHOD.csv` and `.npy` (symmetric matrices, rows and columns in the order of `shapes.csv`; for asymmetric methods also `METHOD.directed.*`, row i the distance from shape i to each shape), `summary.csv`, `welds.csv` (welded variants: welds and geodesic shortening), `manifest.json` (inputs, parameters, timings), `config.toml` (the resolved config).\n");
     text
 }
 
@@ -381,6 +463,15 @@ fn manifest(
             "repairs": s.repairs,
             "scale_factor": s.scale_factor,
             "welds": s.welds,
+            "geodesic_shortening": s.shortening.map(|g| json!({
+                "n_sources": g.n_sources,
+                "n_pairs": g.n_pairs,
+                "mean": g.mean,
+                "share_shortened": g.share_shortened,
+                "shortened_by": datasets::SHORTENED_BY,
+                "max": g.max,
+                "newly_connected": g.newly_connected,
+            })),
         })).collect::<Vec<_>>(),
         "methods": results.iter().map(|r| json!({
             "name": r.name,

@@ -65,6 +65,7 @@ lambdas = [1.0, 10.0]
 init = ["identity", "icp", "gmds"]
 [output]
 formats = ["png"]
+roc_log_far = true
 "#;
 
 fn tisim(args: &[&str], dir: &Path) -> std::process::Output {
@@ -120,6 +121,7 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         "distances/icp.directed.csv",
         "distances/icp.directed.npy",
         "roc.png",
+        "roc-log.png",
         "mds-d2.png",
         "heatmap-d2.png",
     ] {
@@ -158,6 +160,24 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
             .expect("original listed");
         assert_eq!(w[2], source[2], "{} keeps its class", w[1]);
     }
+    // Every welded variant has its shortening report, and every one shortened some geodesics.
+    let welds = std::fs::read_to_string(folder.join("welds.csv")).unwrap();
+    let weld_rows: Vec<Vec<&str>> = welds
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(weld_rows.len(), welded.len(), "{welds}");
+    for row in &weld_rows {
+        let (share, max): (f64, f64) = (row[6].parse().unwrap(), row[7].parse().unwrap());
+        assert!(
+            share > 0.0 && max > 0.05,
+            "{} shortens nothing: {welds}",
+            row[0]
+        );
+    }
+    let report_text = std::fs::read_to_string(folder.join("report.md")).unwrap();
+    assert!(report_text.contains("## Welded shapes"), "{report_text}");
     let n = rows.len();
 
     // The summary's EERs are those of the written matrices, and every method separates the
@@ -415,6 +435,68 @@ fn config_errors_name_the_key() {
         stray_key.contains("n_bins") && stray_key.contains("icp"),
         "{stray_key}"
     );
+}
+
+/// Two sources of one tetrahedron, the second scaled by 10 on reading: the manifest records each
+/// factor, and unit area makes the two meshes one.
+#[test]
+fn a_source_scale_multiplies_before_the_normalisation() {
+    let dir = temp_dir("source-scale");
+    std::fs::create_dir_all(dir.join("a")).unwrap();
+    std::fs::create_dir_all(dir.join("b")).unwrap();
+    let tetrahedron =
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    std::fs::write(dir.join("a/tet.off"), tetrahedron).unwrap();
+    std::fs::write(dir.join("a/tet2.off"), tetrahedron).unwrap();
+    std::fs::write(dir.join("b/tet.off"), tetrahedron).unwrap();
+    let shapes = |scale: &str| -> Vec<serde_json::Value> {
+        let config = format!(
+            "name = \"scaled\"\n[dataset]\nkind = \"files\"\n\
+             [[dataset.sources]]\nglob = \"a/*.off\"\nclass = \"small\"\nname_prefix = \"a-\"\n\
+             [[dataset.sources]]\nglob = \"b/*.off\"\nclass = \"large\"\nname_prefix = \"b-\"\nscale = 10.0\n\
+             [preprocess]\nscale = \"{scale}\"\n\
+             [[methods]]\nkind = \"d2\"\nn_samples = 64\nn_pairs = 1000\n[output]\nplots = false\n"
+        );
+        std::fs::write(dir.join("scaled.toml"), config).unwrap();
+        let output = tisim(
+            &[
+                "run",
+                "scaled.toml",
+                "--results",
+                "out",
+                "--data-dir",
+                ".",
+                "-q",
+            ],
+            &dir,
+        );
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let manifest: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("out/scaled/manifest.json")).unwrap())
+                .unwrap();
+        manifest["shapes"].as_array().unwrap().clone()
+    };
+    let kept = shapes("none");
+    assert_eq!(kept[0]["scale_factor"].as_f64(), Some(1.0));
+    assert_eq!(kept[2]["scale_factor"].as_f64(), Some(10.0));
+    assert_ne!(kept[0]["mesh_sha256"], kept[2]["mesh_sha256"]);
+    let unit = shapes("unit-area");
+    let (a, b) = (
+        unit[0]["scale_factor"].as_f64().unwrap(),
+        unit[2]["scale_factor"].as_f64().unwrap(),
+    );
+    assert!(
+        (b - a).abs() < 1e-12 * a,
+        "{a} against {b}: both end at unit area"
+    );
+    let bad = run_err(
+        "name = \"x\"\n[dataset]\nkind = \"files\"\n[[dataset.sources]]\nglob = \"a/*.off\"\nscale = 0.0\n[[methods]]\nkind = \"d2\"\n",
+    );
+    assert!(bad.contains("dataset.sources[0].scale = 0"), "{bad}");
 }
 
 #[test]

@@ -108,6 +108,16 @@ pub enum WeldError {
         /// Why.
         reason: String,
     },
+    /// A "welded variant" whose vertices are not the original's.
+    #[error(
+        "the welded mesh has {welded} vertices but the original has {original}: not a welded variant"
+    )]
+    NotAVariant {
+        /// The original's vertex count.
+        original: usize,
+        /// The other mesh's.
+        welded: usize,
+    },
     /// A parameter is out of its range.
     #[error("weld parameter {name} = {value} is out of range: {expected}")]
     BadParameter {
