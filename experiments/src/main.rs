@@ -14,6 +14,7 @@ mod config;
 mod dataset;
 mod methods;
 mod outputs;
+mod pair_library;
 mod pairwise;
 mod pareto;
 mod plots;

@@ -156,15 +156,18 @@ pub struct PairRun<R> {
     pub resumed: usize,
     /// Pairs computed by this call.
     pub computed: usize,
+    /// Pairs given as known (from runs of other shape sets) and not in the checkpoint.
+    pub known: usize,
 }
 
-/// Computes `compare(i, j)` for every pair ([`PairRecords::pairs`]), resuming from and
-/// appending to `checkpoint`. The caller deletes the checkpoint once the result is safe.
+/// Computes `compare(i, j)` for every pair ([`PairRecords::pairs`]) not in `known`, resuming
+/// from and appending to `checkpoint`. The caller deletes the checkpoint once the result is safe.
 pub fn pairwise<R: Record>(
     n: usize,
     symmetric: bool,
     checkpoint: &Path,
     run_key: &str,
+    known: HashMap<(usize, usize), R>,
     stage: &Stage,
     compare: impl Fn(usize, usize) -> Result<R> + Sync,
 ) -> Result<PairRun<R>> {
@@ -172,12 +175,19 @@ pub fn pairwise<R: Record>(
     let header = format!("# tisim checkpoint v2 {run_key}\n");
     let (mut done, sound_end) = read_checkpoint::<R>(checkpoint, &header, n);
     let resumed = done.len();
+    let mut n_known = 0;
+    for (pair, record) in known {
+        if pairs.binary_search(&pair).is_ok() && !done.contains_key(&pair) {
+            done.insert(pair, record);
+            n_known += 1;
+        }
+    }
     let todo: Vec<(usize, usize)> = pairs
         .iter()
         .copied()
         .filter(|p| !done.contains_key(p))
         .collect();
-    stage.set_length(pairs.len() as u64, resumed as u64);
+    stage.set_length(pairs.len() as u64, (resumed + n_known) as u64);
 
     if let Some(parent) = checkpoint.parent() {
         std::fs::create_dir_all(parent)
@@ -232,6 +242,7 @@ pub fn pairwise<R: Record>(
         },
         resumed,
         computed: todo.len(),
+        known: n_known,
     })
 }
 
@@ -319,20 +330,34 @@ mod tests {
         let checkpoint = dir.join("m.pairs");
         let n = 40;
         let stage = Stage::Hidden;
-        let expected = pairwise(n, false, &dir.join("full.pairs"), "key", &stage, |i, j| {
-            Ok(value(i, j))
-        })
+        let expected = pairwise(
+            n,
+            false,
+            &dir.join("full.pairs"),
+            "key",
+            HashMap::new(),
+            &stage,
+            |i, j| Ok(value(i, j)),
+        )
         .unwrap()
         .records;
 
         // The first run fails part-way: some batches are already checkpointed.
         let calls = AtomicUsize::new(0);
-        let failing = pairwise(n, false, &checkpoint, "key", &stage, |i, j| {
-            if calls.fetch_add(1, Ordering::SeqCst) >= 700 {
-                anyhow::bail!("killed");
-            }
-            Ok(value(i, j))
-        });
+        let failing = pairwise(
+            n,
+            false,
+            &checkpoint,
+            "key",
+            HashMap::new(),
+            &stage,
+            |i, j| {
+                if calls.fetch_add(1, Ordering::SeqCst) >= 700 {
+                    anyhow::bail!("killed");
+                }
+                Ok(value(i, j))
+            },
+        );
         assert!(failing.is_err());
         let whole = std::fs::read_to_string(&checkpoint).unwrap();
         let n_lines = whole.lines().count() - 1;
@@ -343,10 +368,18 @@ mod tests {
         let torn = &last[..last.len() / 2];
         std::fs::write(&checkpoint, format!("{whole}{torn}")).unwrap();
         let recomputed = AtomicUsize::new(0);
-        let resumed = pairwise(n, false, &checkpoint, "key", &stage, |i, j| {
-            recomputed.fetch_add(1, Ordering::SeqCst);
-            Ok(value(i, j))
-        });
+        let resumed = pairwise(
+            n,
+            false,
+            &checkpoint,
+            "key",
+            HashMap::new(),
+            &stage,
+            |i, j| {
+                recomputed.fetch_add(1, Ordering::SeqCst);
+                Ok(value(i, j))
+            },
+        );
         let resumed = resumed.unwrap();
         assert_eq!(resumed.resumed, n_lines, "every whole line is kept");
         assert_eq!(resumed.computed, recomputed.load(Ordering::SeqCst));
@@ -367,9 +400,15 @@ mod tests {
         assert!(parse_line::<Scalar>(&last, n).is_some());
 
         // A checkpoint of another run (different key) is ignored.
-        let again = pairwise(n, false, &checkpoint, "other key", &stage, |i, j| {
-            Ok(value(i, j))
-        })
+        let again = pairwise(
+            n,
+            false,
+            &checkpoint,
+            "other key",
+            HashMap::new(),
+            &stage,
+            |i, j| Ok(value(i, j)),
+        )
         .unwrap();
         assert_eq!(again.resumed, 0);
         assert_eq!(again.records, expected);
@@ -383,6 +422,7 @@ mod tests {
             true,
             &dir.join("s.pairs"),
             "k",
+            HashMap::new(),
             &Stage::Hidden,
             |i, j| Ok(Scalar::exact((i * 10 + j) as f64)),
         )
@@ -399,5 +439,36 @@ mod tests {
         );
         assert!(PairRecords::<Scalar>::decode(&bytes, 6, true).is_none());
         assert!(PairRecords::<Scalar>::decode(&bytes[..bytes.len() - 1], 5, true).is_none());
+    }
+
+    #[test]
+    fn known_pairs_are_taken_and_not_computed() {
+        let dir = temp("known");
+        let known: HashMap<(usize, usize), Scalar> = [
+            ((0, 2), value(0, 2)),
+            ((3, 1), value(3, 1)),
+            ((2, 2), value(2, 2)),
+        ]
+        .into_iter()
+        .collect();
+        let calls = AtomicUsize::new(0);
+        let run = pairwise(
+            4,
+            false,
+            &dir.join("k.pairs"),
+            "k",
+            known,
+            &Stage::Hidden,
+            |i, j| {
+                assert!((i, j) != (0, 2) && (i, j) != (3, 1), "({i}, {j}) was known");
+                calls.fetch_add(1, Ordering::SeqCst);
+                Ok(value(i, j))
+            },
+        )
+        .unwrap();
+        assert_eq!(run.known, 2, "the diagonal pair is not a pair");
+        assert_eq!(run.computed, 10);
+        assert_eq!(calls.load(Ordering::SeqCst), 10);
+        assert_eq!(run.records.get(3, 1), Some(&value(3, 1)));
     }
 }

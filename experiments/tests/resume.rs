@@ -192,11 +192,9 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-#[test]
-fn every_kind_of_damaged_cache_entry_is_recomputed() {
-    let dir = temp_dir("damage");
-    let data = dir.join("data");
-    std::fs::create_dir_all(&data).unwrap();
+/// The generated world (two poses per class) as OFF files in `data`.
+fn write_generated_files(data: &Path) {
+    std::fs::create_dir_all(data).unwrap();
     let shapes = datasets::generate(&datasets::SyntheticParams {
         n_poses: 2,
         grid_step: 0.08,
@@ -205,6 +203,70 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
     for shape in &shapes {
         mesh::write_mesh(&shape.mesh, &data.join(format!("{}.off", shape.name))).unwrap();
     }
+}
+
+/// The rows of a distance CSV (after the header), without the name column.
+fn csv_rows(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(1).map(String::from).collect())
+        .collect()
+}
+
+/// A run on a subset of a finished run's shapes (the originals without their welded variants)
+/// computes no pair: every record comes from the larger run, and every matrix is its block.
+#[test]
+fn a_subset_takes_its_pairs_from_a_run_of_more_shapes() {
+    let dir = temp_dir("subset");
+    write_generated_files(&dir.join("data"));
+    std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
+    let subset = CACHED
+        .replace("name = \"cached\"", "name = \"subset\"")
+        .replace("[welding]\nmax_gap = 0.1\n", "");
+    std::fs::write(dir.join("subset.toml"), subset).unwrap();
+    let run = |config: &str| {
+        run_ok(
+            &dir,
+            &[
+                "run",
+                config,
+                "--results",
+                "out",
+                "--data-dir",
+                "data",
+                "-q",
+            ],
+        )
+    };
+    run("cached.toml");
+    run("subset.toml");
+    let (whole, part) = (dir.join("out/cached"), dir.join("out/subset"));
+    let n_part = manifest(&part)["shapes"].as_array().unwrap().len();
+    assert!(n_part < manifest(&whole)["shapes"].as_array().unwrap().len());
+    for method in manifest(&part)["methods"].as_array().unwrap() {
+        let pairs = &method["pairs"];
+        assert_eq!(pairs["computed"], 0, "{method}");
+        assert_eq!(pairs["from_other_sets"], pairs["total"], "{method}");
+    }
+    let files: Vec<String> = distance_files(&part).into_iter().map(|(f, _)| f).collect();
+    assert!(files.len() >= 7, "{files:?}");
+    for file in files.iter().filter(|f| f.ends_with(".csv")) {
+        let (a, b) = (
+            csv_rows(&whole.join("distances").join(file)),
+            csv_rows(&part.join("distances").join(file)),
+        );
+        for (i, row) in b.iter().enumerate() {
+            assert_eq!(row[..], a[i][..n_part], "{file}, row {i}");
+        }
+    }
+}
+
+#[test]
+fn every_kind_of_damaged_cache_entry_is_recomputed() {
+    let dir = temp_dir("damage");
+    write_generated_files(&dir.join("data"));
     std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
     let run = |dir: &Path| {
         run_ok(
@@ -247,9 +309,12 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
             "joint-shape",
             "mesh",
             "pairs",
+            "pairs-index",
+            "pairs-shapes",
             "sampled-surface",
             "shape-dna",
-            "weld"
+            "weld",
+            "weld-shortening"
         ],
         "the kinds this test damages"
     );
@@ -259,7 +324,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
         // pair records come from descriptions, and ICP's and D2's samples from the
         // farthest-point entries.
         let derived: &[&str] = match kind.as_str() {
-            "pairs" => &[],
+            "pairs" | "pairs-index" | "pairs-shapes" => &[],
             "farthest-point" => &["pairs", "d2", "icp-samples"],
             _ => &["pairs"],
         };

@@ -32,6 +32,7 @@ use serde::de::DeserializeOwned;
 use crate::codec::{Decoder, Encoder};
 use crate::config::MethodConfig;
 use crate::dataset::Shape;
+use crate::pair_library;
 use crate::pairwise::{PairRecords, Record, pairwise};
 use crate::progress::Progress;
 use crate::store::{Cache, sha256_hex};
@@ -108,6 +109,7 @@ pub struct Inputs {
 #[derive(Clone)]
 struct Finished {
     run_key: String,
+    pair_identity: String,
     records: Arc<dyn Any + Send + Sync>,
     resolved: toml::Table,
 }
@@ -140,6 +142,7 @@ impl Inputs {
             method.name().to_string(),
             Finished {
                 run_key: computed.run_key.clone(),
+                pair_identity: computed.pair_identity.clone(),
                 records: computed.records.clone(),
                 resolved: method.resolved(),
             },
@@ -168,8 +171,10 @@ pub struct PairCounts {
     pub computed: usize,
     /// Read back from the checkpoint of an interrupted run.
     pub resumed: usize,
-    /// Taken from the cache of a finished run.
+    /// Taken from the cache of a finished run of these shapes.
     pub from_cache: usize,
+    /// Taken from finished runs of other shape sets that share the pair (`pair_library`).
+    pub from_other_sets: usize,
 }
 
 /// A method's finished work.
@@ -181,6 +186,9 @@ pub struct Computed {
     /// The key of the records: the method's compare key, the shapes and the needed methods'
     /// keys.
     pub run_key: String,
+    /// The method's parameters and those of the methods it needs, without the shapes: what
+    /// makes a record of one pair (`pair_library`).
+    pub pair_identity: String,
     /// Seconds spent describing shapes.
     pub describe_seconds: f64,
     /// Seconds spent comparing pairs.
@@ -293,7 +301,9 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     let shapes = context.shapes;
     let n = shapes.len();
     let symmetric = method.is_symmetric();
+    // The run's key names the shapes; the pair identity does not (see `pair_library`).
     let mut key = format!("{}|", Configured::compare_key(method));
+    let mut pair_identity = Configured::compare_key(method);
     for shape in shapes {
         key.push_str(&shape.hash);
         key.push(',');
@@ -304,8 +314,10 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
             .get(&need.method)
             .ok_or_else(|| anyhow!("{name} needs '{}', which has not run", need.method))?;
         key.push_str(&format!("|{}={}", need.key, finished.run_key));
+        pair_identity.push_str(&format!("|{}=({})", need.key, finished.pair_identity));
     }
     let run_key = sha256_hex(key.as_bytes());
+    let hashes: Vec<String> = shapes.iter().map(|s| s.hash.clone()).collect();
     let total = PairRecords::<M::Record>::pairs(n, symmetric).len();
     let cached = context.cache.get("pairs", &run_key, |bytes| {
         PairRecords::<M::Record>::decode(bytes, n, symmetric)
@@ -320,15 +332,30 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
             },
         ),
         None => {
+            let known = pair_library::recall::<M::Record>(
+                context.cache,
+                &pair_identity,
+                &run_key,
+                &hashes,
+                symmetric,
+            );
             let checkpoint = context.out.join("partial").join(format!("{name}.pairs"));
             let stage = context.progress.stage(&format!("{name} compare"), total);
-            let run = pairwise(n, symmetric, &checkpoint, &run_key, &stage, |i, j| {
-                method
-                    .compare(&descriptions[i], &descriptions[j], (i, j), inputs)
-                    .with_context(|| {
-                        format!("{name}: {} against {}", shapes[i].name, shapes[j].name)
-                    })
-            })?;
+            let run = pairwise(
+                n,
+                symmetric,
+                &checkpoint,
+                &run_key,
+                known,
+                &stage,
+                |i, j| {
+                    method
+                        .compare(&descriptions[i], &descriptions[j], (i, j), inputs)
+                        .with_context(|| {
+                            format!("{name}: {} against {}", shapes[i].name, shapes[j].name)
+                        })
+                },
+            )?;
             context
                 .cache
                 .put("pairs", &run_key, &run.records.encode())?;
@@ -340,16 +367,20 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
                     total,
                     computed: run.computed,
                     resumed: run.resumed,
+                    from_other_sets: run.known,
                     from_cache: 0,
                 },
             )
         }
     };
+    // Also for entries read back, so that entries written before the library are indexed.
+    pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
     Ok(Computed {
         directed: records.directed_matrix_by(|r| method.distance(r)),
         non_converged: records.non_converged(),
         records: Arc::new(records),
         run_key,
+        pair_identity,
         describe_seconds,
         compare_seconds: started.elapsed().as_secs_f64(),
         pairs,
