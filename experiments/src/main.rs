@@ -2,7 +2,7 @@
 //!
 //! - `tisim run CONFIG`: build the data set a TOML config names (welded variants included),
 //!   compute every method's distance matrix, and write results, MDS maps and ROC curves.
-//! - `tisim pareto CONFIG --pairs PROBE:MODEL,...`: the joint distance's Pareto frontiers of
+//! - `tisim pareto CONFIG --pairs PROBE:MODEL,... [--label L]`: the joint distance's Pareto frontiers of
 //!   named pairs, with the deformed probe at every λ (meshes and pictures).
 //! - `tisim inspect FILE...`: what the mesh layer reads from each file.
 //! - `tisim weld IN OUT`: write a welded variant and its report.
@@ -69,6 +69,10 @@ enum Command {
         /// The joint method (default: the config's first of kind "joint").
         #[arg(long)]
         method: Option<String>,
+        /// Write to RESULTS/NAME/pareto-LABEL/ instead of RESULTS/NAME/pareto/ (several sets of
+        /// pairs from one config).
+        #[arg(long)]
+        label: Option<String>,
         /// Folder for results and the cache.
         #[arg(long, default_value = "results")]
         results: PathBuf,
@@ -153,12 +157,19 @@ fn real_main() -> Result<ExitCode> {
             config,
             pairs,
             method,
+            label,
             results,
             data_dir,
             quiet,
         } => {
             let options = run_options(results, data_dir, quiet);
-            let out = pareto::pareto(&config, &options, &pairs, method.as_deref())?;
+            let out = pareto::pareto(
+                &config,
+                &options,
+                &pairs,
+                method.as_deref(),
+                label.as_deref(),
+            )?;
             println!("frontiers in {}", out.display());
             Ok(ExitCode::SUCCESS)
         }

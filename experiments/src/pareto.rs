@@ -1,7 +1,7 @@
 //! `tisim pareto CONFIG --pairs PROBE:MODEL,...`: the Pareto frontiers of named pairs by a
 //! joint method of the config, with the deformed probe at every λ (the paper's Figs. 7–8).
 //!
-//! Writes to `RESULTS/NAME/pareto/`: `frontier.csv` (every λ of every pair), `frontier.png`
+//! Writes to `RESULTS/NAME/pareto/` (or `pareto-LABEL/`): `frontier.csv` (every λ of every pair), `frontier.png`
 //! (the frontiers on one plot, log-log), `morph-PROBE-MODEL.png` (the probe, deformed, at five
 //! λ values over the model's samples) and `morphs/PROBE-MODEL/` (the model's sample mesh and
 //! the deformed probe at every λ as OFF meshes). The methods the joint method starts from run
@@ -27,11 +27,19 @@ pub fn pareto(
     options: &RunOptions,
     pairs: &[String],
     method: Option<&str>,
+    label: Option<&str>,
 ) -> Result<PathBuf> {
     let config = Config::load(config_path)?;
+    let folder = match label {
+        Some(label) if label.is_empty() || label.contains(['/', '\\']) || label.starts_with('.') => {
+            bail!("--label {label:?}: must be a plain folder name")
+        }
+        Some(label) => format!("pareto-{label}"),
+        None => "pareto".to_string(),
+    };
     let data_dir = resolve_data_dir(&config, options)?;
     let cache = Cache::new(options.results_root.join("cache"));
-    let out = options.results_root.join(&config.name).join("pareto");
+    let out = options.results_root.join(&config.name).join(folder);
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let progress = Progress::new(options.quiet);
     let shapes = dataset::build(&config, data_dir.as_deref(), &cache, &progress)?;
@@ -111,6 +119,10 @@ pub fn pareto(
         .map(|&(i, j)| format!("{}-{}", subset[i].name, subset[j].name))
         .collect();
     write_text(&out.join("frontier.csv"), &frontier_csv(&labels, &morphs))?;
+    write_text(
+        &out.join("pareto.md"),
+        &pareto_md(&config.name, chosen, &labels, &morphs),
+    )?;
     let curves: Vec<(String, Vec<(f64, f64)>)> = labels
         .iter()
         .zip(&morphs)
@@ -169,6 +181,60 @@ fn parse_pairs(pairs: &[String], shapes: &[Shape]) -> Result<Vec<(usize, usize)>
             Ok((i, j))
         })
         .collect()
+}
+
+/// The pairs' scalar distances, and for each two pairs at how many λ one frontier lies below the
+/// other (d_int + λ d_ext smaller: each point minimises that sum at its λ, so this compares the
+/// frontiers' lower envelopes there).
+fn pareto_md(config: &str, method: &str, labels: &[String], morphs: &[Morph]) -> String {
+    use joint::Scalarization;
+    let mut text = format!(
+        "# Pareto frontiers: {config}, method {method}\n\nTerms divided by the probe's squared geodesic diameter. Written by `tisim pareto`; the points are in `frontier.csv`.\n\n| pair (probe-model) | configured scalar | λ-norm at λ = 1 | area | utopia |\n|---|---:|---:|---:|---:|\n"
+    );
+    for (label, morph) in labels.iter().zip(morphs) {
+        text.push_str(&format!(
+            "| {label} | {:.3e} | {:.3e} | {:.3e} | {:.3e} |\n",
+            morph.value,
+            Scalarization::LambdaNorm(1.0).value(&morph.frontier),
+            Scalarization::Area.value(&morph.frontier),
+            Scalarization::Utopia.value(&morph.frontier),
+        ));
+    }
+    let mut order: Vec<usize> = (0..labels.len()).collect();
+    order.sort_by(|&a, &b| morphs[a].value.total_cmp(&morphs[b].value));
+    let ordered: Vec<&str> = order.iter().map(|&k| labels[k].as_str()).collect();
+    text.push_str(&format!(
+        "\nBy the configured scalar, lowest first: {}.\n",
+        ordered.join(" < ")
+    ));
+    if labels.len() > 1 {
+        text.push_str("\n| frontier | lies below | at λ values |\n|---|---|---:|\n");
+        let sums = |m: &Morph| -> Vec<f64> {
+            m.frontier
+                .points
+                .iter()
+                .zip(m.frontier.normalized())
+                .map(|(p, (d_int, d_ext))| d_int + p.lambda * d_ext)
+                .collect()
+        };
+        for (a, b) in order
+            .iter()
+            .flat_map(|&a| order.iter().map(move |&b| (a, b)))
+        {
+            if a == b {
+                continue;
+            }
+            let (sa, sb) = (sums(&morphs[a]), sums(&morphs[b]));
+            let below = sa.iter().zip(&sb).filter(|(x, y)| x < y).count();
+            text.push_str(&format!(
+                "| {} | {} | {below} of {} |\n",
+                labels[a],
+                labels[b],
+                sa.len().min(sb.len())
+            ));
+        }
+    }
+    text
 }
 
 fn frontier_csv(labels: &[String], morphs: &[Morph]) -> String {

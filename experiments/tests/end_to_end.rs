@@ -614,6 +614,7 @@ fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
     let folder = dir.join("out/tiny/pareto");
     for file in [
         "frontier.csv",
+        "pareto.md",
         "frontier.png",
         "morph-biped-0-biped-1.png",
         "morph-biped-0-quadruped-0.png",

@@ -591,6 +591,51 @@ mod tests {
         assert!(checked >= 5, "{checked} configs found in {}", dir.display());
     }
 
+    /// Every folder of committed results has its config in `configs/`, and a run's resolved
+    /// config (its `config.toml`) is that config's today: rerunning the config reproduces it.
+    #[test]
+    fn every_committed_result_has_its_config() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut checked = 0;
+        for entry in std::fs::read_dir(root.join("results")).unwrap() {
+            let folder = entry.unwrap().path();
+            let name = folder.file_name().unwrap().to_string_lossy().to_string();
+            if !folder.is_dir() || name == "cache" {
+                continue;
+            }
+            let config_path = root.join("configs").join(format!("{name}.toml"));
+            let config = crate::config::Config::load(&config_path)
+                .unwrap_or_else(|e| panic!("results/{name} has no sound config: {e:#}"));
+            let resolved = folder.join("config.toml");
+            if resolved.exists() {
+                let committed: crate::config::Config =
+                    toml::from_str(&std::fs::read_to_string(&resolved).unwrap())
+                        .unwrap_or_else(|e| panic!("{}: {e}", resolved.display()));
+                assert!(
+                    committed == config.resolved(),
+                    "results/{name}/config.toml is not configs/{name}.toml resolved: rerun scripts/reproduce.sh"
+                );
+            }
+            checked += 1;
+        }
+        // The folders scripts/reproduce.sh writes are all there.
+        let script = std::fs::read_to_string(root.join("scripts/reproduce.sh")).unwrap();
+        for line in script.lines().filter(|l| l.contains("configs/")) {
+            let name = line
+                .split("configs/")
+                .nth(1)
+                .and_then(|rest| rest.split(".toml").next())
+                .unwrap();
+            if !name.contains('$') {
+                assert!(
+                    root.join("results").join(name).is_dir(),
+                    "scripts/reproduce.sh runs configs/{name}.toml but results/{name} is not committed"
+                );
+            }
+        }
+        assert!(checked >= 1, "no committed results found");
+    }
+
     #[test]
     fn dependencies_run_first_and_cycles_are_named() {
         assert_eq!(

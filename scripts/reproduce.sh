@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Reproduces every result committed under results/ (see results/README.md): the paper's three
+# experiments at unit area and in TOSCA units, and the generated world of the default config.
+# With a warm cache (results/cache/) it finishes in seconds and leaves the committed files
+# unchanged apart from timings and the git revision in manifests; from a cold cache it takes
+# hours on 2 cores (results/README.md lists the time of each run).
+#   TISIM_DATA_DIR=../shared/data scripts/reproduce.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export TISIM_DATA_DIR="${TISIM_DATA_DIR:-$(cd .. && pwd)/shared/data}"
+RESULTS="${RESULTS:-results}"
+
+cargo build --release --locked -p tisim
+tisim() { target/release/tisim "$@" --results "$RESULTS"; }
+
+# The default config: the generated world, no download.
+tisim run configs/default.toml
+
+# Experiments 2 and 3 (sections 5.2-5.3): recognition, at unit area and in TOSCA units.
+tisim run configs/paper-recognition-area.toml
+tisim run configs/paper-recognition-units.toml
+
+# Experiment 1 (section 5.1): Pareto frontiers against michael0, the paper's three probes and
+# then five poses of each human and every gorilla.
+POSES=michael1:michael0,michael2:michael0,michael3:michael0,michael4:michael0,michael5:michael0
+POSES=$POSES,victoria1:michael0,victoria2:michael0,victoria4:michael0,victoria7:michael0,victoria10:michael0
+POSES=$POSES,gorilla1:michael0,gorilla5:michael0,gorilla8:michael0,gorilla14:michael0
+for scale in area units; do
+  tisim pareto "configs/paper-pareto-$scale.toml" --pairs michael1:michael0,victoria0:michael0,gorilla1:michael0
+  tisim pareto "configs/paper-pareto-$scale.toml" --label poses --pairs "$POSES"
+done
