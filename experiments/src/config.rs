@@ -261,6 +261,9 @@ impl SymmetrizeConfig {
 
 /// One `[[methods]]` entry: its `kind`, its `name`, and the kind's own keys, which the kind's
 /// module in `methods/` reads and checks (so each method owns its keys).
+///
+/// An entry with `sweep = "KEY"` and a list for `KEY` is a sweep: [`Config::load`] expands it
+/// into one method per value, named `NAME-VALUE`, each with `sweep` recording the group.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodConfig {
     /// Which method (`d2`, `icp`, `shape-dna`, ...).
@@ -269,6 +272,18 @@ pub struct MethodConfig {
     pub name: Option<String>,
     /// Every other key of the entry.
     pub keys: toml::Table,
+    /// The sweep this entry belongs to: `key` is the swept key and `of` the sweep's name (empty
+    /// before expansion).
+    pub sweep: Option<SweepMember>,
+}
+
+/// One method of a sweep (`sweep_of` and `sweep` in the resolved config).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepMember {
+    /// The sweep's name: the entry's `name` (or kind) before expansion.
+    pub of: String,
+    /// The swept key.
+    pub key: String,
 }
 
 impl MethodConfig {
@@ -276,41 +291,110 @@ impl MethodConfig {
     pub fn name(&self) -> String {
         self.name.clone().unwrap_or_else(|| self.kind.clone())
     }
+
+    /// The value of the swept key, for a member of a sweep.
+    pub fn swept_value(&self) -> Option<&toml::Value> {
+        self.sweep.as_ref().and_then(|s| self.keys.get(&s.key))
+    }
+}
+
+/// A swept value as it appears in a method's name: `0.01`, `10`, `min`.
+pub fn value_label(value: &toml::Value) -> Option<String> {
+    match value {
+        toml::Value::Integer(i) => Some(i.to_string()),
+        toml::Value::Float(x) => Some(format!("{x}")),
+        toml::Value::String(s) => Some(s.clone()),
+        toml::Value::Boolean(b) => Some(b.to_string()),
+        _ => None,
+    }
+}
+
+/// Expands every sweep entry (`sweep = "KEY"` with a list for KEY) into one entry per value.
+fn expand_sweeps(methods: Vec<MethodConfig>) -> Result<Vec<MethodConfig>> {
+    let mut expanded = Vec::with_capacity(methods.len());
+    for (k, entry) in methods.into_iter().enumerate() {
+        let Some(sweep) = entry.sweep.clone().filter(|s| s.of.is_empty()) else {
+            expanded.push(entry);
+            continue;
+        };
+        let base = entry.name();
+        let values = match entry.keys.get(&sweep.key) {
+            Some(toml::Value::Array(values)) if !values.is_empty() => values.clone(),
+            other => bail!(
+                "methods[{k}] ('{base}'): sweep = \"{key}\" needs {key} = [value, value, ...]; it is {}",
+                other.map_or("not set".to_string(), |v| v.to_string()),
+                key = sweep.key
+            ),
+        };
+        for value in values {
+            let label = value_label(&value).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "methods[{k}] ('{base}'): {} = {value} cannot be swept: the values must be numbers, strings or booleans",
+                    sweep.key
+                )
+            })?;
+            let mut keys = entry.keys.clone();
+            keys.insert(sweep.key.clone(), value);
+            expanded.push(MethodConfig {
+                kind: entry.kind.clone(),
+                name: Some(format!("{base}-{label}")),
+                keys,
+                sweep: Some(SweepMember {
+                    of: base.clone(),
+                    key: sweep.key.clone(),
+                }),
+            });
+        }
+    }
+    Ok(expanded)
 }
 
 impl<'de> Deserialize<'de> for MethodConfig {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         use serde::de::Error;
         let mut keys = toml::Table::deserialize(deserializer)?;
-        let kind = match keys.remove("kind") {
-            Some(toml::Value::String(kind)) => kind,
-            Some(other) => {
-                return Err(D::Error::custom(format!(
-                    "kind = {other}: expected the name of a method, as a string"
-                )));
-            }
-            None => return Err(D::Error::missing_field("kind")),
+        let mut string = |key: &str, what: &str| match keys.remove(key) {
+            Some(toml::Value::String(value)) => Ok(Some(value)),
+            Some(other) => Err(D::Error::custom(format!(
+                "{key} = {other}: expected {what}, as a string"
+            ))),
+            None => Ok(None),
         };
-        let name = match keys.remove("name") {
-            Some(toml::Value::String(name)) => Some(name),
-            Some(other) => {
-                return Err(D::Error::custom(format!(
-                    "name = {other}: expected a string"
-                )));
-            }
-            None => None,
+        let kind = string("kind", "the name of a method")?
+            .ok_or_else(|| D::Error::missing_field("kind"))?;
+        let name = string("name", "a name")?;
+        let swept = string("sweep", "the name of the key to sweep")?;
+        let of = string("sweep_of", "the name of a sweep")?;
+        let sweep = match (swept, of) {
+            (Some(key), of) => Some(SweepMember {
+                of: of.unwrap_or_default(),
+                key,
+            }),
+            (None, Some(_)) => return Err(D::Error::custom("sweep_of needs sweep")),
+            (None, None) => None,
         };
-        Ok(Self { kind, name, keys })
+        Ok(Self {
+            kind,
+            name,
+            keys,
+            sweep,
+        })
     }
 }
 
 impl Serialize for MethodConfig {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let mut map = serializer.serialize_map(Some(self.keys.len() + 2))?;
+        let mut map = serializer.serialize_map(Some(self.keys.len() + 4))?;
         map.serialize_entry("kind", &self.kind)?;
         if let Some(name) = &self.name {
             map.serialize_entry("name", name)?;
+        }
+        if let Some(sweep) = &self.sweep {
+            map.serialize_entry("sweep", &sweep.key)?;
+            if !sweep.of.is_empty() {
+                map.serialize_entry("sweep_of", &sweep.of)?;
+            }
         }
         for (key, value) in &self.keys {
             map.serialize_entry(key, value)?;
@@ -366,10 +450,12 @@ impl Config {
             resolved.methods = plan
                 .methods
                 .iter()
-                .map(|m| MethodConfig {
+                .zip(&self.methods)
+                .map(|(m, entry)| MethodConfig {
                     kind: m.kind().to_string(),
                     name: Some(m.name().to_string()),
                     keys: m.resolved(),
+                    sweep: entry.sweep.clone(),
                 })
                 .collect();
         }
@@ -380,8 +466,10 @@ impl Config {
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read config {}", path.display()))?;
-        let config: Config =
+        let mut config: Config =
             toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        config.methods = expand_sweeps(std::mem::take(&mut config.methods))
+            .with_context(|| format!("{}: invalid config", path.display()))?;
         config
             .check()
             .with_context(|| format!("{}: invalid config", path.display()))?;

@@ -31,7 +31,9 @@ pub fn pareto(
 ) -> Result<PathBuf> {
     let config = Config::load(config_path)?;
     let folder = match label {
-        Some(label) if label.is_empty() || label.contains(['/', '\\']) || label.starts_with('.') => {
+        Some(label)
+            if label.is_empty() || label.contains(['/', '\\']) || label.starts_with('.') =>
+        {
             bail!("--label {label:?}: must be a plain folder name")
         }
         Some(label) => format!("pareto-{label}"),

@@ -583,3 +583,132 @@ pub fn morph_picture(
 ) -> Result<()> {
     render(stem, formats, (1500, 520), &MorphPicture { label, morph })
 }
+
+/// One row of a sweep: the swept value's label and position on the x axis, and its figures.
+pub struct SweepPoint {
+    /// The value as written in the config.
+    pub label: String,
+    /// Its x position: the value (log10 of it on a log axis) or, for names, its index.
+    pub x: f64,
+    /// EER in %, over all shapes.
+    pub eer: f64,
+    /// EER in % without the welded variants, if there are any.
+    pub eer_unwelded: Option<f64>,
+    /// Describe and compare seconds.
+    pub seconds: f64,
+}
+
+struct SweepPlot<'a> {
+    title: String,
+    x_desc: String,
+    /// Whether x is an index into the labels (names, not numbers).
+    categorical: bool,
+    points: &'a [SweepPoint],
+}
+
+impl Figure for SweepPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        area.fill(&WHITE).map_err(err)?;
+        let titled = area.titled(&self.title, (FONT, 20)).map_err(err)?;
+        let (left, right) = titled.split_horizontally(titled.dim_in_pixel().0 / 2);
+        let xs: Vec<f64> = self.points.iter().map(|p| p.x).collect();
+        let x_range = if self.categorical {
+            -0.5..self.points.len() as f64 - 0.5
+        } else {
+            padded_range(&xs)
+        };
+        let labels: Vec<(f64, String)> =
+            self.points.iter().map(|p| (p.x, p.label.clone())).collect();
+        let categorical = self.categorical;
+        let x_label = move |x: &f64| -> String {
+            if categorical {
+                labels
+                    .iter()
+                    .find(|(at, _)| (at - x).abs() < 1e-9)
+                    .map(|(_, l)| l.clone())
+                    .unwrap_or_default()
+            } else {
+                format!("{x:.2}")
+            }
+        };
+        let panels: [(&DrawingArea<DB, Shift>, &str); 2] =
+            [(&left, "EER %"), (&right, "time per method (s)")];
+        for (panel, (side, y_desc)) in panels.into_iter().enumerate() {
+            let series: Vec<(String, Vec<(f64, f64)>)> = if panel == 0 {
+                let mut series = vec![(
+                    "EER".to_string(),
+                    self.points.iter().map(|p| (p.x, p.eer)).collect(),
+                )];
+                let unwelded: Vec<(f64, f64)> = self
+                    .points
+                    .iter()
+                    .filter_map(|p| p.eer_unwelded.map(|e| (p.x, e)))
+                    .collect();
+                if !unwelded.is_empty() {
+                    series.push(("EER without welded".to_string(), unwelded));
+                }
+                series
+            } else {
+                vec![(
+                    "time".to_string(),
+                    self.points.iter().map(|p| (p.x, p.seconds)).collect(),
+                )]
+            };
+            let ys: Vec<f64> = series
+                .iter()
+                .flat_map(|(_, s)| s.iter().map(|p| p.1))
+                .collect();
+            let top = ys.iter().cloned().fold(0.0, f64::max).max(1e-9) * 1.1;
+            let mut chart = ChartBuilder::on(side)
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(55)
+                .build_cartesian_2d(x_range.clone(), 0.0..top)
+                .map_err(err)?;
+            let mut mesh = chart.configure_mesh();
+            mesh.x_desc(self.x_desc.as_str())
+                .y_desc(y_desc)
+                .x_label_formatter(&x_label)
+                .label_style((FONT, 13))
+                .axis_desc_style((FONT, 15))
+                .light_line_style(BLACK.mix(0.05));
+            if categorical {
+                mesh.x_labels(self.points.len() * 2 + 1);
+            }
+            mesh.draw().map_err(err)?;
+            for (k, (name, points)) in series.into_iter().enumerate() {
+                let color = palette(k);
+                chart
+                    .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+                    .map_err(err)?
+                    .label(name)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+                chart
+                    .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                    .map_err(err)?;
+            }
+            draw_legend(&mut chart)?;
+        }
+        Ok(())
+    }
+}
+
+/// EER (and without welded variants) and time against a swept parameter, in two panels.
+pub fn sweep_plot(
+    stem: &Path,
+    formats: &[String],
+    title: &str,
+    x_desc: &str,
+    categorical: bool,
+    points: &[SweepPoint],
+) -> Result<()> {
+    let figure = SweepPlot {
+        title: title.to_string(),
+        x_desc: x_desc.to_string(),
+        categorical,
+        points,
+    };
+    render(stem, formats, (1100, 500), &figure)
+}

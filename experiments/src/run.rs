@@ -129,6 +129,23 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     stages.push(("plots".into(), started.elapsed().as_secs_f64()));
 
     write_text(&out.join("summary.csv"), &summary_csv(&results))?;
+    let sweeps = sweeps(&config, &results);
+    for sweep in &sweeps {
+        write_text(
+            &out.join(format!("sweep-{}.csv", sweep.name)),
+            &sweep_csv(sweep),
+        )?;
+        if config.output.plots {
+            plots::sweep_plot(
+                &out.join(format!("sweep-{}", sweep.name)),
+                &config.output.formats,
+                &format!("{}: EER and time against {}", sweep.name, sweep.key),
+                &sweep.x_desc(),
+                !sweep.numeric,
+                &sweep.points,
+            )?;
+        }
+    }
     let mut summary = summary_md(&results, true);
     for (name, reason) in &failures {
         summary.push_str(&format!("\n**{name} failed:** {reason}\n"));
@@ -136,7 +153,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     write_text(&out.join("summary.md"), &summary)?;
     write_text(
         &out.join("report.md"),
-        &report_md(&config, &shapes, &results),
+        &report_md(&config, &shapes, &results, &sweeps),
     )?;
     let mut manifest = manifest(&config, config_path, &shapes, &results, &stages);
     manifest["cache_damaged"] = json!(cache.damaged());
@@ -387,7 +404,139 @@ fn summary_md(results: &[MethodResult], timings: bool) -> String {
     text
 }
 
-fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> String {
+/// The methods of one `sweep` entry, in config order, with their figures.
+struct Sweep {
+    /// The entry's name (the methods are `NAME-VALUE`).
+    name: String,
+    /// The swept key.
+    key: String,
+    /// Whether every value is a number (then x is the value, or its log10 on `log_axis`).
+    numeric: bool,
+    /// Whether x is log10 of the values (all positive and spanning a factor of 10 or more).
+    log_axis: bool,
+    /// One per method that finished, in config order.
+    points: Vec<plots::SweepPoint>,
+    /// The methods' names, beside `points`.
+    methods: Vec<String>,
+}
+
+impl Sweep {
+    fn x_desc(&self) -> String {
+        if self.log_axis {
+            format!("log10 {}", self.key)
+        } else {
+            self.key.clone()
+        }
+    }
+}
+
+/// The config's sweeps, from the methods that finished.
+fn sweeps(config: &Config, results: &[MethodResult]) -> Vec<Sweep> {
+    let mut groups: Vec<(String, String, Vec<(String, toml::Value)>)> = Vec::new();
+    for entry in &config.methods {
+        let (Some(member), Some(value)) = (&entry.sweep, entry.swept_value()) else {
+            continue;
+        };
+        let member_of = (entry.name(), value.clone());
+        match groups.iter_mut().find(|g| g.0 == member.of) {
+            Some(group) => group.2.push(member_of),
+            None => groups.push((member.of.clone(), member.key.clone(), vec![member_of])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(name, key, members)| {
+            let numbers: Vec<Option<f64>> = members
+                .iter()
+                .map(|(_, v)| match v {
+                    toml::Value::Integer(i) => Some(*i as f64),
+                    toml::Value::Float(x) => Some(*x),
+                    _ => None,
+                })
+                .collect();
+            let numeric = numbers.iter().all(Option::is_some);
+            let values: Vec<f64> = numbers.iter().flatten().copied().collect();
+            let (lo, hi) = values
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+            let log_axis = numeric && lo > 0.0 && hi >= 10.0 * lo;
+            let mut points = Vec::new();
+            let mut methods = Vec::new();
+            for (k, ((method, value), number)) in members.iter().zip(&numbers).enumerate() {
+                let Some(r) = results.iter().find(|r| &r.name == method) else {
+                    continue;
+                };
+                let x = match number {
+                    Some(v) if log_axis => v.log10(),
+                    Some(v) => *v,
+                    None => k as f64,
+                };
+                points.push(plots::SweepPoint {
+                    label: crate::config::value_label(value).unwrap_or_default(),
+                    x,
+                    eer: 100.0 * r.roc.eer,
+                    eer_unwelded: r.roc_unwelded.as_ref().map(|c| 100.0 * c.eer),
+                    seconds: r.describe_seconds + r.compare_seconds,
+                });
+                methods.push(method.clone());
+            }
+            Sweep {
+                name,
+                key,
+                numeric,
+                log_axis,
+                points,
+                methods,
+            }
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect()
+}
+
+fn sweep_csv(sweep: &Sweep) -> String {
+    let mut text = format!(
+        "{},method,eer_percent,eer_unwelded_percent,seconds\n",
+        sweep.key
+    );
+    for (p, method) in sweep.points.iter().zip(&sweep.methods) {
+        text.push_str(&format!(
+            "{},{method},{:.2},{},{:.2}\n",
+            p.label,
+            p.eer,
+            p.eer_unwelded
+                .map(|e| format!("{e:.2}"))
+                .unwrap_or_default(),
+            p.seconds
+        ));
+    }
+    text
+}
+
+/// The report's table of one sweep (no times: they differ between reruns).
+fn sweep_md(sweep: &Sweep) -> String {
+    let mut text = format!(
+        "| {} | method | EER % | EER % without welded |\n|---|---|---:|---:|\n",
+        sweep.key
+    );
+    for (p, method) in sweep.points.iter().zip(&sweep.methods) {
+        text.push_str(&format!(
+            "| {} | {method} | {:.2} | {} |\n",
+            p.label,
+            p.eer,
+            p.eer_unwelded
+                .map(|e| format!("{e:.2}"))
+                .unwrap_or_else(|| "–".into())
+        ));
+    }
+    text
+}
+
+fn report_md(
+    config: &Config,
+    shapes: &[Shape],
+    results: &[MethodResult],
+    sweeps: &[Sweep],
+) -> String {
     let mut classes: Vec<&str> = shapes.iter().map(|s| s.class.as_str()).collect();
     classes.sort_unstable();
     classes.dedup();
@@ -408,6 +557,25 @@ fn report_md(config: &Config, shapes: &[Shape], results: &[MethodResult]) -> Str
     text.push_str(&summary_md(results, false));
     text.push_str("\nEER: equal error rate of the ROC over all pairs i < j (see the `eval` crate's `roc` module). NN, FT, ST, DCG: retrieval scores of the Princeton Shape Benchmark.\n\n");
     text.push_str(&welds_md(shapes));
+    for sweep in sweeps {
+        text.push_str(&format!(
+            "## Sweep {}: {}\n\n{}\n",
+            sweep.name,
+            sweep.key,
+            sweep_md(sweep)
+        ));
+        if config.output.plots {
+            let ext = if config.output.formats.iter().any(|f| f == "png") {
+                "png"
+            } else {
+                "svg"
+            };
+            text.push_str(&format!(
+                "![Sweep {}](sweep-{}.{ext})\n\n",
+                sweep.name, sweep.name
+            ));
+        }
+    }
     if config.output.plots {
         let ext = if config.output.formats.iter().any(|f| f == "png") {
             "png"

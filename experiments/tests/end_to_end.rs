@@ -63,6 +63,16 @@ n_probe = 25
 n_coarse = 10
 lambdas = [1.0, 10.0]
 init = ["identity", "icp", "gmds"]
+[[methods]]
+kind = "joint"
+name = "joint-lambda"
+sweep = "scalar_lambda"
+scalar_lambda = [0.1, 10.0]
+n_samples = 100
+n_probe = 25
+n_coarse = 10
+lambdas = [1.0, 10.0]
+init = ["identity", "icp", "gmds"]
 [output]
 formats = ["png"]
 roc_log_far = true
@@ -178,6 +188,31 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     }
     let report_text = std::fs::read_to_string(folder.join("report.md")).unwrap();
     assert!(report_text.contains("## Welded shapes"), "{report_text}");
+    // The sweep: one method per value, a table and a plot, and the same EERs as the summary.
+    assert!(
+        report_text.contains("## Sweep joint-lambda: scalar_lambda"),
+        "{report_text}"
+    );
+    assert!(folder.join("sweep-joint-lambda.png").is_file());
+    let sweep = std::fs::read_to_string(folder.join("sweep-joint-lambda.csv")).unwrap();
+    let sweep_rows: Vec<Vec<&str>> = sweep
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        sweep_rows.iter().map(|r| (r[0], r[1])).collect::<Vec<_>>(),
+        [("0.1", "joint-lambda-0.1"), ("10", "joint-lambda-10")],
+        "{sweep}"
+    );
+    let summary_text = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
+    for row in &sweep_rows {
+        let summary_row = summary_text
+            .lines()
+            .find(|l| l.starts_with(&format!("{},", row[1])))
+            .unwrap_or_else(|| panic!("{} in the summary", row[1]));
+        assert_eq!(summary_row.split(',').nth(1), Some(row[2]), "{sweep}");
+    }
     let n = rows.len();
 
     // The summary's EERs are those of the written matrices, and every method separates the
@@ -268,14 +303,22 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
             .collect()
     };
     for (name, total, computed, cached) in pairs(&manifest(&folder)) {
-        let expected = if name == "icp" || name == "joint" {
+        let directed = name == "icp" || name.starts_with("joint");
+        let expected = if directed {
             n * (n - 1)
         } else {
             n * (n - 1) / 2
-        };
+        } as u64;
+        // The sweep's methods differ from `joint` in the scalarisation only: they read its
+        // records from the cache.
+        let shares = name.starts_with("joint-lambda-");
         assert_eq!(
             (total, computed, cached),
-            (expected as u64, expected as u64, 0),
+            if shares {
+                (expected, 0, expected)
+            } else {
+                (expected, expected, 0)
+            },
             "{name}"
         );
     }
@@ -325,14 +368,23 @@ fn cold_runs_on_one_and_two_threads_write_identical_distances() {
         );
         let folder = dir.join(&root).join("tiny");
         for method in manifest(&folder)["methods"].as_array().unwrap() {
-            assert_eq!(method["pairs"]["from_cache"], 0, "a cold run computes");
+            // The sweep over the scalarisation's λ reads the joint method's records.
+            let shares = method["name"]
+                .as_str()
+                .unwrap()
+                .starts_with("joint-lambda-");
+            assert_eq!(
+                method["pairs"]["from_cache"] == 0,
+                !shares,
+                "a cold run computes: {method}"
+            );
         }
         runs.push(distance_files(&folder));
     }
     assert_eq!(
         runs[0].len(),
-        18,
-        "CSV and NPY of 7 matrices and of the directed ones of ICP and the joint distance"
+        26,
+        "CSV and NPY of 9 matrices and of the directed ones of ICP and the three joint methods"
     );
     assert_eq!(runs[0], runs[1]);
 }
@@ -429,6 +481,13 @@ fn config_errors_name_the_key() {
     assert!(
         other_samples.contains("init = \"gmds\": its n_samples is 100"),
         "{other_samples}"
+    );
+    let scalar_sweep = run_err(&TINY.replace("scalar_lambda = [0.1, 10.0]", "scalar_lambda = 0.1"));
+    assert!(
+        scalar_sweep.contains("joint-lambda")
+            && scalar_sweep
+                .contains("sweep = \"scalar_lambda\" needs scalar_lambda = [value, value, ...]"),
+        "{scalar_sweep}"
     );
     let stray_key = run_err(&TINY.replace("n_samples = 150", "n_samples = 150\nn_bins = 3"));
     assert!(
