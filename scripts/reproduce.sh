@@ -19,6 +19,9 @@ tisim run configs/default.toml
 # Experiments 2 and 3 (sections 5.2-5.3): recognition, at unit area and in TOSCA units.
 tisim run configs/paper-recognition-area.toml
 tisim run configs/paper-recognition-units.toml
+# The joint distance's ablations (lambda, scalarisation, symmetrisation): seconds, from the
+# records of paper-recognition-area.
+tisim run configs/paper-ablations-area.toml
 
 # Experiment 1 (section 5.1): Pareto frontiers against michael0, the paper's three probes and
 # then five poses of each human and every gorilla.
