@@ -432,7 +432,9 @@ impl Sweep {
 
 /// The config's sweeps, from the methods that finished.
 fn sweeps(config: &Config, results: &[MethodResult]) -> Vec<Sweep> {
-    let mut groups: Vec<(String, String, Vec<(String, toml::Value)>)> = Vec::new();
+    // (sweep name, swept key, its methods with their values), in config order.
+    type Group = (String, String, Vec<(String, toml::Value)>);
+    let mut groups: Vec<Group> = Vec::new();
     for entry in &config.methods {
         let (Some(member), Some(value)) = (&entry.sweep, entry.swept_value()) else {
             continue;
