@@ -30,5 +30,5 @@ POSES=$POSES,victoria1:michael0,victoria2:michael0,victoria4:michael0,victoria7:
 POSES=$POSES,gorilla1:michael0,gorilla5:michael0,gorilla8:michael0,gorilla14:michael0
 for scale in area units; do
   tisim pareto "configs/paper-pareto-$scale.toml" --pairs michael1:michael0,victoria0:michael0,gorilla1:michael0
-  tisim pareto "configs/paper-pareto-$scale.toml" --label poses --pairs "$POSES"
+  tisim pareto "configs/paper-pareto-$scale.toml" --label poses --no-morphs --pairs "$POSES"
 done

@@ -73,6 +73,9 @@ enum Command {
         /// pairs from one config).
         #[arg(long)]
         label: Option<String>,
+        /// Only the frontiers (frontier.csv, frontier.png, pareto.md): no morph pictures or meshes.
+        #[arg(long)]
+        no_morphs: bool,
         /// Folder for results and the cache.
         #[arg(long, default_value = "results")]
         results: PathBuf,
@@ -158,6 +161,7 @@ fn real_main() -> Result<ExitCode> {
             pairs,
             method,
             label,
+            no_morphs,
             results,
             data_dir,
             quiet,
@@ -169,6 +173,7 @@ fn real_main() -> Result<ExitCode> {
                 &pairs,
                 method.as_deref(),
                 label.as_deref(),
+                !no_morphs,
             )?;
             println!("frontiers in {}", out.display());
             Ok(ExitCode::SUCCESS)

@@ -28,6 +28,7 @@ pub fn pareto(
     pairs: &[String],
     method: Option<&str>,
     label: Option<&str>,
+    morphs_too: bool,
 ) -> Result<PathBuf> {
     let config = Config::load(config_path)?;
     let folder = match label {
@@ -120,10 +121,14 @@ pub fn pareto(
         .iter()
         .map(|&(i, j)| format!("{}-{}", subset[i].name, subset[j].name))
         .collect();
+    let probe_classes: Vec<&str> = local_pairs
+        .iter()
+        .map(|&(i, _)| subset[i].class.as_str())
+        .collect();
     write_text(&out.join("frontier.csv"), &frontier_csv(&labels, &morphs))?;
     write_text(
         &out.join("pareto.md"),
-        &pareto_md(&config.name, chosen, &labels, &morphs),
+        &pareto_md(&config.name, chosen, &labels, &probe_classes, &morphs),
     )?;
     let curves: Vec<(String, Vec<(f64, f64)>)> = labels
         .iter()
@@ -136,14 +141,16 @@ pub fn pareto(
         chosen,
         &curves,
     )?;
-    for (label, morph) in labels.iter().zip(&morphs) {
-        write_morph_meshes(&out.join("morphs").join(label), morph)?;
-        plots::morph_picture(
-            &out.join(format!("morph-{label}")),
-            &config.output.formats,
-            label,
-            morph,
-        )?;
+    if morphs_too {
+        for (label, morph) in labels.iter().zip(&morphs) {
+            write_morph_meshes(&out.join("morphs").join(label), morph)?;
+            plots::morph_picture(
+                &out.join(format!("morph-{label}")),
+                &config.output.formats,
+                label,
+                morph,
+            )?;
+        }
     }
     Ok(out)
 }
@@ -185,10 +192,16 @@ fn parse_pairs(pairs: &[String], shapes: &[Shape]) -> Result<Vec<(usize, usize)>
         .collect()
 }
 
-/// The pairs' scalar distances, and for each two pairs at how many λ one frontier lies below the
-/// other (d_int + λ d_ext smaller: each point minimises that sum at its λ, so this compares the
-/// frontiers' lower envelopes there).
-fn pareto_md(config: &str, method: &str, labels: &[String], morphs: &[Morph]) -> String {
+/// The pairs' scalar distances; for a few pairs, for each two at how many λ one frontier lies
+/// below the other (d_int + λ d_ext smaller: each point minimises that sum at its λ, so this
+/// compares the frontiers' lower envelopes there); for many, the scalars by probe class.
+fn pareto_md(
+    config: &str,
+    method: &str,
+    labels: &[String],
+    probe_classes: &[&str],
+    morphs: &[Morph],
+) -> String {
     use joint::Scalarization;
     let mut text = format!(
         "# Pareto frontiers: {config}, method {method}\n\nTerms divided by the probe's squared geodesic diameter. Written by `tisim pareto`; the points are in `frontier.csv`.\n\n| pair (probe-model) | configured scalar | λ-norm at λ = 1 | area | utopia |\n|---|---:|---:|---:|---:|\n"
@@ -209,7 +222,34 @@ fn pareto_md(config: &str, method: &str, labels: &[String], morphs: &[Morph]) ->
         "\nBy the configured scalar, lowest first: {}.\n",
         ordered.join(" < ")
     ));
-    if labels.len() > 1 {
+    if labels.len() > 6 {
+        let mut classes: Vec<&str> = probe_classes.to_vec();
+        classes.sort_unstable();
+        classes.dedup();
+        text.push_str(
+            "\n| probe class | pairs | median | lowest | highest |\n|---|---:|---:|---:|---:|\n",
+        );
+        for class in classes {
+            let mut values: Vec<f64> = morphs
+                .iter()
+                .zip(probe_classes)
+                .filter(|(_, c)| **c == class)
+                .map(|(m, _)| m.value)
+                .collect();
+            values.sort_by(f64::total_cmp);
+            let k = values.len();
+            let median = if k % 2 == 1 {
+                values[k / 2]
+            } else {
+                0.5 * (values[k / 2 - 1] + values[k / 2])
+            };
+            text.push_str(&format!(
+                "| {class} | {k} | {median:.3e} | {:.3e} | {:.3e} |\n",
+                values[0],
+                values[k - 1]
+            ));
+        }
+    } else if labels.len() > 1 {
         text.push_str("\n| frontier | lies below | at λ values |\n|---|---|---:|\n");
         let sums = |m: &Morph| -> Vec<f64> {
             m.frontier

@@ -692,6 +692,33 @@ fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
     )
     .unwrap();
     assert_eq!(morph.n_vertices(), 25);
+    let md = std::fs::read_to_string(folder.join("pareto.md")).unwrap();
+    assert!(
+        md.contains("| biped-0-biped-1 | biped-0-quadruped-0 |"),
+        "{md}"
+    );
+
+    // A second set of pairs beside the first, frontiers only.
+    let labelled = tisim(
+        &[
+            "pareto",
+            "tiny.toml",
+            "--pairs",
+            "biped-1:biped-0",
+            "--label",
+            "again",
+            "--no-morphs",
+            "--results",
+            "out",
+            "-q",
+        ],
+        &dir,
+    );
+    assert!(labelled.status.success());
+    let again = dir.join("out/tiny/pareto-again");
+    assert!(again.join("pareto.md").is_file() && again.join("frontier.png").is_file());
+    assert!(!again.join("morphs").exists() && !again.join("morph-biped-1-biped-0.png").exists());
+    assert!(folder.join("frontier.csv").is_file(), "the first set stays");
 
     let unknown = tisim(
         &[
