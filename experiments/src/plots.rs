@@ -66,7 +66,10 @@ trait Figure {
 fn render(stem: &Path, formats: &[String], size: (u32, u32), figure: &impl Figure) -> Result<()> {
     register_font();
     for format in formats {
-        let path = stem.with_extension(format);
+        // Appended, not `with_extension`: a stem may hold a dot ("heatmap-joint-lambda-0.01").
+        let mut path = stem.as_os_str().to_owned();
+        path.push(format!(".{format}"));
+        let path = std::path::PathBuf::from(path);
         let present = |r: Result<(), String>| r.map_err(|e| anyhow!("{}: {e}", path.display()));
         match format.as_str() {
             "png" => {
