@@ -18,6 +18,7 @@ tisim run configs/default.toml
 
 # Experiments 2 and 3 (sections 5.2-5.3): recognition, at unit area and in TOSCA units.
 tisim run configs/paper-recognition-area.toml
+tisim run configs/paper-recognition-area-males.toml   # david and michael as one class: seconds
 tisim run configs/paper-recognition-units.toml
 # The joint distance's ablations (lambda, scalarisation, symmetrisation): seconds, from the
 # records of paper-recognition-area.
