@@ -87,6 +87,17 @@ fn tisim(args: &[&str], dir: &Path) -> std::process::Output {
         .unwrap()
 }
 
+/// Runs tisim and checks that it succeeded, showing its standard error if not.
+fn tisim_ok(args: &[&str], dir: &Path) {
+    let output = tisim(args, dir);
+    assert!(
+        output.status.success(),
+        "tisim {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
 /// A CSV matrix written by the runner: names and rows.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let csv = std::fs::read_to_string(path).unwrap();
@@ -517,7 +528,7 @@ fn a_source_scale_multiplies_before_the_normalisation() {
              [[methods]]\nkind = \"d2\"\nn_samples = 64\nn_pairs = 1000\n[output]\nplots = false\n"
         );
         std::fs::write(dir.join("scaled.toml"), config).unwrap();
-        let output = tisim(
+        tisim_ok(
             &[
                 "run",
                 "scaled.toml",
@@ -528,11 +539,6 @@ fn a_source_scale_multiplies_before_the_normalisation() {
                 "-q",
             ],
             &dir,
-        );
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
         );
         let manifest: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("out/scaled/manifest.json")).unwrap())
@@ -699,7 +705,7 @@ fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
     );
 
     // A second set of pairs beside the first, frontiers only.
-    let labelled = tisim(
+    tisim_ok(
         &[
             "pareto",
             "tiny.toml",
@@ -714,7 +720,6 @@ fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
         ],
         &dir,
     );
-    assert!(labelled.status.success());
     let again = dir.join("out/tiny/pareto-again");
     assert!(again.join("pareto.md").is_file() && again.join("frontier.png").is_file());
     assert!(!again.join("morphs").exists() && !again.join("morph-biped-1-biped-0.png").exists());
