@@ -417,6 +417,10 @@ pub struct OutputConfig {
     /// separates good methods is visible.
     #[serde(default)]
     pub roc_log_far: bool,
+    /// Draw each method's MDS map and heat map (off for a config of many sweep members, whose
+    /// sweep plots and ROC curves say what it measures).
+    #[serde(default = "yes")]
+    pub method_plots: bool,
 }
 
 fn yes() -> bool {
@@ -432,6 +436,7 @@ impl Default for OutputConfig {
             plots: true,
             formats: default_formats(),
             roc_log_far: false,
+            method_plots: true,
         }
     }
 }

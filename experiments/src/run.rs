@@ -107,7 +107,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
             plots::roc_plot(&out.join("roc-log"), &config.output.formats, &curves, true)?;
         }
         bar.inc(1);
-        for r in &results {
+        for r in results.iter().filter(|_| config.output.method_plots) {
             let embedding = eval::classical_mds(&r.matrix, 2)?;
             plots::mds_map(
                 &out.join(format!("mds-{}", r.name)),
@@ -588,7 +588,7 @@ fn report_md(
         if config.output.roc_log_far {
             text.push_str(&format!("![ROC, log FAR](roc-log.{ext})\n\n"));
         }
-        for r in results {
+        for r in results.iter().filter(|_| config.output.method_plots) {
             text.push_str(&format!(
                 "## {}\n\n![MDS map](mds-{}.{ext})\n\n![Distances](heatmap-{}.{ext})\n\n",
                 r.name, r.name, r.name
