@@ -633,7 +633,8 @@ kind = "shape-dna"
 name = "too-many"
 n_eigenvalues = 1000000
 [output]
-plots = false
+formats = ["png"]
+method_plots = false
 "#;
     std::fs::write(dir.join("failing.toml"), config).unwrap();
     let output = tisim(&["run", "failing.toml", "--results", "out", "-q"], &dir);
@@ -647,6 +648,14 @@ plots = false
     let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
     assert!(summary.lines().any(|l| l.starts_with("d2,")), "{summary}");
     assert!(!summary.contains("too-many"), "{summary}");
+    // method_plots = false: the ROC curves, no per-method maps.
+    assert!(folder.join("roc.png").is_file());
+    assert!(!folder.join("mds-d2.png").exists() && !folder.join("heatmap-d2.png").exists());
+    let report = std::fs::read_to_string(folder.join("report.md")).unwrap();
+    assert!(
+        report.contains("roc.png") && !report.contains("mds-d2"),
+        "{report}"
+    );
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap())
             .unwrap();
