@@ -8,11 +8,28 @@ use mesh::vec3;
 #[test]
 fn the_data_set_is_closed_deterministic_and_nearly_isometric() {
     let params = SyntheticParams::default();
-    let shapes = generate(&params);
-    assert!(CLASSES.len() >= 4);
     assert!(params.n_poses >= 6);
+    check_world(&params, 0.03);
+}
+
+/// The world of `configs/default.toml`: joints bent through 1.2 times their range keep geodesics
+/// within a few percent, though less well than at 0.6 (measured: 1.5–5.2% per pose against at
+/// most 2.7%; the skinning squeezes the inner side of a joint bent far).
+#[test]
+fn the_default_configs_strongly_bent_world_is_nearly_isometric_too() {
+    let params = SyntheticParams {
+        n_poses: 5,
+        bend_scale: 1.2,
+        ..SyntheticParams::default()
+    };
+    check_world(&params, 0.06);
+}
+
+fn check_world(params: &SyntheticParams, max_mean_change: f64) {
+    let shapes = generate(params);
+    assert!(CLASSES.len() >= 4);
     assert_eq!(shapes.len(), CLASSES.len() * params.n_poses);
-    assert_eq!(shapes, generate(&params), "deterministic for a seed");
+    assert_eq!(shapes, generate(params), "deterministic for a seed");
     let other_seed = generate(&SyntheticParams {
         seed: 2,
         ..params.clone()
@@ -63,7 +80,7 @@ fn the_data_set_is_closed_deterministic_and_nearly_isometric() {
             }
             let mean = relative.iter().sum::<f64>() / relative.len() as f64;
             assert!(
-                mean < 0.03,
+                mean < max_mean_change,
                 "{}: geodesics change by {:.2}% on average",
                 shape.name,
                 100.0 * mean
