@@ -79,6 +79,7 @@ fn check_world(params: &SyntheticParams, max_mean_change: f64) {
                 }
             }
             let mean = relative.iter().sum::<f64>() / relative.len() as f64;
+            eprintln!("{}: geodesics change by {:.2}%", shape.name, 100.0 * mean);
             assert!(
                 mean < max_mean_change,
                 "{}: geodesics change by {:.2}% on average",
