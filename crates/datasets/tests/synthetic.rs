@@ -1,5 +1,7 @@
 //! The generated data set: enough classes and poses, closed genus-0 meshes of a few thousand
 //! vertices, deterministic, and poses that differ in space but nearly keep geodesic distances.
+//! Each pose's geodesic change is printed (`-- --nocapture`): the README quotes them.
+#![allow(clippy::print_stderr)]
 
 use datasets::{CLASSES, SyntheticParams, generate};
 use geodesic::{Dijkstra, DistanceSolver, FirstSample, Stop, farthest_point_sampling};
