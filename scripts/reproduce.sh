@@ -23,6 +23,10 @@ tisim run configs/paper-recognition-units.toml
 # The joint distance's ablations (lambda, scalarisation, symmetrisation): seconds, from the
 # records of paper-recognition-area.
 tisim run configs/paper-ablations-area.toml
+# Sample counts, the sampling's geodesic solver, GMDS's norm and the joint distance's variants,
+# on a 28-shape subset (about an hour cold; the members at the paper's sampling read the
+# recognition run's records).
+tisim run configs/paper-sweeps-area.toml
 
 # Experiment 1 (section 5.1): Pareto frontiers against michael0, the paper's three probes and
 # then five poses of each human and every gorilla.
