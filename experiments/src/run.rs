@@ -97,7 +97,13 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
 
     let started = Instant::now();
     if config.output.plots && !results.is_empty() {
-        let bar = progress.stage("plots", results.len() + 1);
+        // Each method's MDS map and heat map, unless `output.method_plots = false`.
+        let mapped: &[_] = if config.output.method_plots {
+            &results
+        } else {
+            &[]
+        };
+        let bar = progress.stage("plots", mapped.len() + 1);
         let curves: Vec<(String, eval::RocCurve)> = results
             .iter()
             .map(|r| (r.name.clone(), r.roc.clone()))
@@ -107,7 +113,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
             plots::roc_plot(&out.join("roc-log"), &config.output.formats, &curves, true)?;
         }
         bar.inc(1);
-        for r in results.iter().filter(|_| config.output.method_plots) {
+        for r in mapped {
             let embedding = eval::classical_mds(&r.matrix, 2)?;
             plots::mds_map(
                 &out.join(format!("mds-{}", r.name)),
@@ -588,7 +594,12 @@ fn report_md(
         if config.output.roc_log_far {
             text.push_str(&format!("![ROC, log FAR](roc-log.{ext})\n\n"));
         }
-        for r in results.iter().filter(|_| config.output.method_plots) {
+        let mapped: &[_] = if config.output.method_plots {
+            results
+        } else {
+            &[]
+        };
+        for r in mapped {
             text.push_str(&format!(
                 "## {}\n\n![MDS map](mds-{}.{ext})\n\n![Distances](heatmap-{}.{ext})\n\n",
                 r.name, r.name, r.name
