@@ -98,6 +98,31 @@ impl<R: Record> PairRecords<R> {
         self.records.get(i * self.n + j)?.as_ref()
     }
 
+    /// The records of several runs on the same shapes, combined pair by pair (`None` when
+    /// there are none or they cover different shape sets).
+    pub fn merged(parts: &[&PairRecords<R>], merge: impl Fn(&[&R]) -> R) -> Option<Self> {
+        let first = parts.first()?;
+        if parts
+            .iter()
+            .any(|p| p.n != first.n || p.symmetric != first.symmetric)
+        {
+            return None;
+        }
+        let mut records = vec![None; first.n * first.n];
+        for (i, j) in Self::pairs(first.n, first.symmetric) {
+            let of_pair = parts
+                .iter()
+                .map(|p| p.get(i, j))
+                .collect::<Option<Vec<&R>>>()?;
+            records[i * first.n + j] = Some(merge(&of_pair));
+        }
+        Some(Self {
+            n: first.n,
+            symmetric: first.symmetric,
+            records,
+        })
+    }
+
     /// `d(i, j)` for every pair, zero on the diagonal.
     #[cfg(test)]
     pub fn directed_matrix(&self) -> Array2<f64> {

@@ -315,11 +315,14 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     };
     for (name, total, computed, cached) in pairs(&manifest(&folder)) {
         let directed = name == "icp" || name.starts_with("joint");
-        let expected = if directed {
-            n * (n - 1)
-        } else {
-            n * (n - 1) / 2
-        } as u64;
+        // A joint method counts its pairs once per start (TINY's have three).
+        let starts = if name.starts_with("joint") { 3 } else { 1 };
+        let expected = starts
+            * if directed {
+                n * (n - 1)
+            } else {
+                n * (n - 1) / 2
+            } as u64;
         // The sweep's methods differ from `joint` in the scalarisation only: they read its
         // records from the cache.
         let shares = name.starts_with("joint-lambda-");
@@ -712,6 +715,22 @@ fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
         md.contains("| biped-0-biped-1 | biped-0-quadruped-0 |"),
         "{md}"
     );
+
+    // `pareto` sweeps the three starts together (`joint::frontier`); a run sweeps each start
+    // as a method of its own and keeps the cheaper at each λ. The distances agree.
+    tisim_ok(&["run", "tiny.toml", "--results", "out", "-q"], &dir);
+    let (names, directed) = read_csv(&dir.join("out/tiny/distances/joint.directed.csv"));
+    let index = |name: &str| names.iter().position(|n| n == name).unwrap();
+    for (probe, model) in [("biped-0", "biped-1"), ("biped-0", "quadruped-0")] {
+        let label = format!("{probe}-{model},");
+        let row = csv.lines().find(|l| l.starts_with(&label)).unwrap();
+        let together: f64 = row.rsplit(',').next().unwrap().parse().unwrap();
+        let apart = directed[index(probe)][index(model)];
+        assert!(
+            (together - apart).abs() <= 1e-9 * together,
+            "{probe} to {model}: {together} with the starts swept together, {apart} start by start"
+        );
+    }
 
     // A second set of pairs beside the first, frontiers only.
     tisim_ok(

@@ -374,3 +374,51 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
         );
     }
 }
+
+/// A joint method's starts are cached one by one: a start added to a config computes that
+/// start's sweeps only, and reads the others' from the run that had them.
+#[test]
+fn a_start_added_to_the_joint_method_computes_that_start_only() {
+    let dir = temp_dir("starts");
+    write_generated_files(&dir.join("data"));
+    let both = "init = [\"icp\", \"gmds\"]";
+    assert!(CACHED.contains(both));
+    std::fs::write(
+        dir.join("icp.toml"),
+        CACHED
+            .replace("name = \"cached\"", "name = \"icp-start\"")
+            .replace(both, "init = [\"icp\"]"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("both.toml"), CACHED).unwrap();
+    for config in ["icp.toml", "both.toml"] {
+        run_ok(
+            &dir,
+            &[
+                "run",
+                config,
+                "--results",
+                "out",
+                "--data-dir",
+                "data",
+                "-q",
+            ],
+        );
+    }
+    let joint = |run: &str| {
+        manifest(&dir.join("out").join(run))["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == "joint")
+            .unwrap()["pairs"]
+            .clone()
+    };
+    let (alone, added) = (joint("icp-start"), joint("cached"));
+    let pairs = alone["total"].as_u64().unwrap();
+    assert_eq!(alone["computed"], pairs);
+    // Counted once per start: the ICP start's pairs from the cache, the GMDS start's computed.
+    assert_eq!(added["total"], 2 * pairs, "{added}");
+    assert_eq!(added["from_cache"], pairs, "{added}");
+    assert_eq!(added["computed"], pairs, "{added}");
+}

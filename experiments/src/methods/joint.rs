@@ -15,11 +15,11 @@ use serde::{Deserialize, Serialize};
 use super::gmds::GmdsRecord;
 use super::icp::IcpRecord;
 use super::sampling::{Sampling, SamplingKeys, SamplingRule, cached_sampled_surface};
-use super::{Configured, Inputs, Method, Need, Registration, keys_table, parse_keys};
+use super::{Computed, Configured, Inputs, Method, Need, Registration, keys_table, parse_keys};
 use crate::codec::{Decoder, Encoder};
 use crate::config::{GeodesicConfig, SymmetrizeConfig};
 use crate::dataset::Shape;
-use crate::pairwise::Record;
+use crate::pairwise::{PairRecords, Record};
 use crate::store::Cache;
 
 pub const REGISTRATION: Registration = Registration {
@@ -155,6 +155,7 @@ const EPSILON: f64 = 1e-5;
 const CLOSEST_K: usize = 3;
 
 /// A configured joint method.
+#[derive(Clone)]
 pub struct Joint {
     name: String,
     sampling: geodesic::FarthestPointParams,
@@ -266,7 +267,7 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         safeguard: keys.safeguard.unwrap_or(d.safeguard),
     };
     params.check()?;
-    Ok(Box::new(Joint {
+    let joint = Joint {
         name: name.to_string(),
         sampling,
         n_probe,
@@ -280,7 +281,104 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         symmetrize: keys.symmetrize.unwrap_or(SymmetrizeConfig::Min),
         init,
         params,
-    }))
+    };
+    Ok(if joint.init.len() > 1 {
+        Box::new(MultiStart::new(joint))
+    } else {
+        Box::new(joint)
+    })
+}
+
+/// A joint method of several starts, run as one single-start method per start. The sweep from
+/// one start does not depend on the others (`joint::frontier`), so each start is cached on its
+/// own: a start added to a config computes that start only, reusing the records of a config
+/// that had the others. At each λ the start of least cost wins, as in `joint::frontier`.
+struct MultiStart {
+    /// Every start: the keys, the distance and `tisim pareto` (which sweeps them together).
+    joint: Joint,
+    /// One method per start, named `NAME[START]` (in progress and checkpoints).
+    starts: Vec<Joint>,
+}
+
+impl MultiStart {
+    fn new(joint: Joint) -> Self {
+        let starts = joint
+            .init
+            .iter()
+            .map(|start| Joint {
+                name: format!("{}[{start}]", joint.name),
+                init: vec![start.clone()],
+                ..joint.clone()
+            })
+            .collect();
+        Self { joint, starts }
+    }
+}
+
+impl Configured for MultiStart {
+    fn name(&self) -> &str {
+        Method::name(&self.joint)
+    }
+    fn kind(&self) -> &'static str {
+        Method::kind(&self.joint)
+    }
+    fn resolved(&self) -> toml::Table {
+        Method::resolved(&self.joint)
+    }
+    fn compare_key(&self) -> String {
+        Configured::compare_key(&self.joint)
+    }
+    fn is_symmetric(&self) -> bool {
+        Method::is_symmetric(&self.joint)
+    }
+    fn symmetrization(&self) -> eval::Symmetrization {
+        Method::symmetrization(&self.joint)
+    }
+    fn needs(&self) -> Vec<Need> {
+        Method::needs(&self.joint)
+    }
+    fn compute(&self, context: &super::RunContext, inputs: &Inputs) -> Result<Computed> {
+        let parts = self
+            .starts
+            .iter()
+            .map(|start| super::compute(start, context, inputs))
+            .collect::<Result<Vec<_>>>()?;
+        let records = parts
+            .iter()
+            .map(|part| {
+                part.records_of::<JointRecord>()
+                    .ok_or_else(|| anyhow!("a start of {} kept no joint records", self.name()))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let merged = PairRecords::merged(&records, best_start)
+            .ok_or_else(|| anyhow!("the starts of {} cover different shapes", self.name()))?;
+        Ok(Computed::of_parts(&parts, merged, |r| {
+            self.joint.distance(r)
+        }))
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        &self.joint
+    }
+}
+
+/// A pair's frontier over several starts from each start's own (in `init` order): at each λ the
+/// point of least d_int + λ d_ext, the earlier start on a tie, as `joint::frontier` chooses
+/// when it sweeps them together (it compares the terms before normalising; the order is the
+/// same up to rounding).
+fn best_start(records: &[&JointRecord]) -> JointRecord {
+    let cost = |p: &JointPoint| p.intrinsic + p.lambda * p.extrinsic;
+    let mut best = records[0].clone();
+    for (s, record) in records.iter().enumerate().skip(1) {
+        for (point, candidate) in best.points.iter_mut().zip(&record.points) {
+            if cost(candidate) < cost(point) {
+                *point = JointPoint {
+                    start: s,
+                    ..candidate.clone()
+                };
+            }
+        }
+    }
+    best
 }
 
 /// A pair's frontier with what drawing its morph needs.
@@ -404,13 +502,7 @@ impl Joint {
             .map(|&(i, j)| {
                 let (probe, model) = (&shapes[i], &shapes[j]);
                 let starts = self.starts(probe, model, (i, j), inputs)?;
-                let frontier = joint::frontier(
-                    &probe.probe,
-                    &model.model,
-                    &starts,
-                    &self.lambdas,
-                    &self.params,
-                )?;
+                let frontier = self.sweep(probe, model, &starts)?;
                 Ok(Morph {
                     value: self.scalarization.value(&frontier),
                     frontier,

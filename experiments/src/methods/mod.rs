@@ -199,6 +199,49 @@ pub struct Computed {
     pub non_converged: usize,
 }
 
+impl PairCounts {
+    fn plus(self, other: PairCounts) -> PairCounts {
+        PairCounts {
+            total: self.total + other.total,
+            computed: self.computed + other.computed,
+            resumed: self.resumed + other.resumed,
+            from_cache: self.from_cache + other.from_cache,
+            from_other_sets: self.from_other_sets + other.from_other_sets,
+        }
+    }
+}
+
+impl Computed {
+    /// The records, as the type the method keeps (`None` for another type).
+    pub(crate) fn records_of<R: Record>(&self) -> Option<&PairRecords<R>> {
+        self.records.downcast_ref()
+    }
+
+    /// A method's work made of the runs of its parts (a joint method's starts, each cached on
+    /// its own): `records` (the parts' merged), `distance` of each, and the parts' keys, times
+    /// and pair counts together (so `pairs` counts each pair once per part).
+    pub(crate) fn of_parts<R: Record>(
+        parts: &[Computed],
+        records: PairRecords<R>,
+        distance: impl Fn(&R) -> f64,
+    ) -> Computed {
+        let keys: Vec<&str> = parts.iter().map(|p| p.run_key.as_str()).collect();
+        let identities: Vec<&str> = parts.iter().map(|p| p.pair_identity.as_str()).collect();
+        Computed {
+            directed: records.directed_matrix_by(distance),
+            non_converged: records.non_converged(),
+            records: Arc::new(records),
+            run_key: sha256_hex(format!("parts|{}", keys.join("|")).as_bytes()),
+            pair_identity: format!("parts({})", identities.join(";")),
+            describe_seconds: parts.iter().map(|p| p.describe_seconds).sum(),
+            compare_seconds: parts.iter().map(|p| p.compare_seconds).sum(),
+            pairs: parts
+                .iter()
+                .fold(PairCounts::default(), |sum, p| sum.plus(p.pairs)),
+        }
+    }
+}
+
 /// A configured method, as the runner drives it.
 pub trait Configured: Send + Sync {
     /// The label in outputs.
