@@ -7,7 +7,8 @@
 //! Starts (`init`): `"identity"` (Z = X, the paper's simplest), or the name of an ICP method of
 //! the config (Z = X after the rigid motion ICP found for the pair) or of a GMDS method (Z =
 //! the points of the model that GMDS embedded the probe at). Several starts are all swept; at
-//! each λ the one of least cost wins.
+//! each λ the one of least cost wins. In a run each start is a method of its own (`MultiStart`),
+//! so its records are cached apart from the others'.
 
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
