@@ -129,6 +129,22 @@ fn run_ok(dir: &Path, args: &[&str]) -> String {
     stderr
 }
 
+/// Runs `config` in `dir` on the shapes of `dir/data`, results in `dir/out`; its standard error.
+fn run_config(dir: &Path, config: &str) -> String {
+    run_ok(
+        dir,
+        &[
+            "run",
+            config,
+            "--results",
+            "out",
+            "--data-dir",
+            "data",
+            "-q",
+        ],
+    )
+}
+
 /// Every kind of cache entry: meshes read from files, weld records, farthest-point samples,
 /// D2 histograms, ICP samples, spectra, pair records.
 const CACHED: &str = r#"
@@ -226,22 +242,8 @@ fn a_subset_takes_its_pairs_from_a_run_of_more_shapes() {
         .replace("name = \"cached\"", "name = \"subset\"")
         .replace("[welding]\nmax_gap = 0.1\n", "");
     std::fs::write(dir.join("subset.toml"), subset).unwrap();
-    let run = |config: &str| {
-        run_ok(
-            &dir,
-            &[
-                "run",
-                config,
-                "--results",
-                "out",
-                "--data-dir",
-                "data",
-                "-q",
-            ],
-        )
-    };
-    run("cached.toml");
-    run("subset.toml");
+    run_config(&dir, "cached.toml");
+    run_config(&dir, "subset.toml");
     let (whole, part) = (dir.join("out/cached"), dir.join("out/subset"));
     let n_part = manifest(&part)["shapes"].as_array().unwrap().len();
     assert!(n_part < manifest(&whole)["shapes"].as_array().unwrap().len());
@@ -268,20 +270,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
     let dir = temp_dir("damage");
     write_generated_files(&dir.join("data"));
     std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
-    let run = |dir: &Path| {
-        run_ok(
-            dir,
-            &[
-                "run",
-                "cached.toml",
-                "--results",
-                "out",
-                "--data-dir",
-                "data",
-                "-q",
-            ],
-        )
-    };
+    let run = |dir: &Path| run_config(dir, "cached.toml");
     assert_eq!(run(&dir), "", "a clean first run warns of nothing");
     let folder = dir.join("out/cached");
     let expected = distance_files(&folder);
@@ -391,20 +380,8 @@ fn a_start_added_to_the_joint_method_computes_that_start_only() {
     )
     .unwrap();
     std::fs::write(dir.join("both.toml"), CACHED).unwrap();
-    for config in ["icp.toml", "both.toml"] {
-        run_ok(
-            &dir,
-            &[
-                "run",
-                config,
-                "--results",
-                "out",
-                "--data-dir",
-                "data",
-                "-q",
-            ],
-        );
-    }
+    run_config(&dir, "icp.toml");
+    run_config(&dir, "both.toml");
     let joint = |run: &str| {
         manifest(&dir.join("out").join(run))["methods"]
             .as_array()
