@@ -264,6 +264,23 @@ pub fn build(
     bar.finish();
 
     if let Some(welding) = &config.welding {
+        // A name that matches nothing is a typo, not a request for no weld.
+        if let Some(unmatched) = welding
+            .shapes
+            .iter()
+            .find(|g| !shapes.iter().any(|s| glob_match(g, &s.name)))
+        {
+            bail!(
+                "[welding] shapes: \"{unmatched}\" matches no shape of the data set ({} shapes, for example {})",
+                shapes.len(),
+                shapes
+                    .iter()
+                    .take(3)
+                    .map(|s| s.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
         let to_weld: Vec<&Shape> = shapes
             .iter()
             .filter(|s| welding.shapes.iter().any(|g| glob_match(g, &s.name)))

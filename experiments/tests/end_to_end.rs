@@ -422,6 +422,14 @@ fn config_errors_name_the_key() {
     assert!(bad_value.contains("n_poses"), "{bad_value}");
     let bad_range = run_err(&TINY.replace("n_pairs = 20000", "n_pairs = 20000\nrange = -1.0"));
     assert!(bad_range.contains("range"), "{bad_range}");
+    let typo = run_err(&TINY.replace(
+        "[welding]\n",
+        "[welding]\nshapes = [\"biped-*\", \"bipd-1\"]\n",
+    ));
+    assert!(
+        typo.contains("[welding] shapes") && typo.contains("\"bipd-1\" matches no shape"),
+        "{typo}"
+    );
     let no_methods = run_err("name = \"x\"\nmethods = []\n[dataset]\nkind = \"generated\"\n");
     assert!(no_methods.contains("methods"), "{no_methods}");
     let no_data = run_err(
