@@ -421,6 +421,10 @@ pub struct OutputConfig {
     /// sweep plots and ROC curves say what it measures).
     #[serde(default = "yes")]
     pub method_plots: bool,
+    /// Distance matrix files: `csv` (text with the shape names, which `scripts/` read) and
+    /// `npy` (NumPy float64). A config of many sweep members may keep `npy` only.
+    #[serde(default = "default_matrices")]
+    pub matrices: Vec<String>,
 }
 
 fn yes() -> bool {
@@ -428,6 +432,9 @@ fn yes() -> bool {
 }
 fn default_formats() -> Vec<String> {
     vec!["png".into(), "svg".into()]
+}
+fn default_matrices() -> Vec<String> {
+    vec!["csv".into(), "npy".into()]
 }
 
 impl Default for OutputConfig {
@@ -437,6 +444,7 @@ impl Default for OutputConfig {
             formats: default_formats(),
             roc_log_far: false,
             method_plots: true,
+            matrices: default_matrices(),
         }
     }
 }
@@ -552,6 +560,16 @@ impl Config {
         for f in &self.output.formats {
             if f != "png" && f != "svg" {
                 bail!("output.formats: unknown format '{f}' (expected \"png\" or \"svg\")");
+            }
+        }
+        if self.output.matrices.is_empty() {
+            bail!(
+                "output.matrices = []: give \"csv\", \"npy\" or both (the distances are the results)"
+            );
+        }
+        for f in &self.output.matrices {
+            if f != "csv" && f != "npy" {
+                bail!("output.matrices: unknown format '{f}' (expected \"csv\" or \"npy\")");
             }
         }
         Ok(())

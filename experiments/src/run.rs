@@ -81,7 +81,15 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     let mut results = Vec::new();
     let mut failures: Vec<(String, String)> = Vec::new();
     for (method, outcome) in plan.methods.iter().zip(outcomes) {
-        match outcome.and_then(|computed| finish_method(method.as_ref(), computed, &shapes, &out)) {
+        match outcome.and_then(|computed| {
+            finish_method(
+                method.as_ref(),
+                computed,
+                &shapes,
+                &out,
+                &config.output.matrices,
+            )
+        }) {
             Ok(result) => {
                 stages.push((format!("{} describe", result.name), result.describe_seconds));
                 stages.push((format!("{} compare", result.name), result.compare_seconds));
@@ -205,12 +213,13 @@ pub(crate) fn resolve_data_dir(config: &Config, options: &RunOptions) -> Result<
     Ok(Some(dir))
 }
 
-/// Writes a method's matrices and scores it.
+/// Writes a method's matrices (in `formats`: `csv`, `npy`) and scores it.
 fn finish_method(
     method: &dyn Configured,
     computed: Computed,
     shapes: &[Shape],
     out: &Path,
+    formats: &[String],
 ) -> Result<MethodResult> {
     let name = method.name().to_string();
     let names: Vec<String> = shapes.iter().map(|s| s.name.clone()).collect();
@@ -228,15 +237,20 @@ fn finish_method(
     if !method.is_symmetric() {
         matrices.push((directed, &matrix));
     }
+    let wants = |format: &str| formats.iter().any(|f| f == format);
     for (file, m) in matrices {
-        write_text(
-            &distances.join(format!("{file}.csv")),
-            &matrix_csv(&names, m.values()),
-        )?;
-        write_atomic(
-            &distances.join(format!("{file}.npy")),
-            &npy_bytes(m.values())?,
-        )?;
+        if wants("csv") {
+            write_text(
+                &distances.join(format!("{file}.csv")),
+                &matrix_csv(&names, m.values()),
+            )?;
+        }
+        if wants("npy") {
+            write_atomic(
+                &distances.join(format!("{file}.npy")),
+                &npy_bytes(m.values())?,
+            )?;
+        }
     }
 
     let roc = eval::roc_curve(&symmetric).with_context(|| format!("ROC of {name}"))?;

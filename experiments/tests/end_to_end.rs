@@ -520,6 +520,48 @@ fn config_errors_name_the_key() {
 
 /// Two sources of one tetrahedron, the second scaled by 10 on reading: the manifest records each
 /// factor, and unit area makes the two meshes one.
+/// `[output] matrices` chooses the matrix files; the summary is written either way.
+#[test]
+fn matrices_are_written_in_the_formats_asked_for() {
+    let dir = temp_dir("matrices");
+    let tetrahedron =
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    for name in ["tet0.off", "tet1.off", "cone0.off", "cone1.off"] {
+        std::fs::write(dir.join(name), tetrahedron).unwrap();
+    }
+    let run = |matrices: &str| {
+        let config = format!(
+            "name = \"m\"\n[dataset]\nkind = \"files\"\n[[dataset.sources]]\nglob = \"*.off\"\n\
+             [[methods]]\nkind = \"d2\"\nn_samples = 64\nn_pairs = 1000\n\
+             [output]\nplots = false\nmatrices = {matrices}\n"
+        );
+        std::fs::write(dir.join("m.toml"), config).unwrap();
+        let _ = std::fs::remove_dir_all(dir.join("out"));
+        tisim(
+            &["run", "m.toml", "--results", "out", "--data-dir", ".", "-q"],
+            &dir,
+        )
+    };
+    assert!(run("[\"npy\"]").status.success());
+    let folder = dir.join("out/m");
+    assert!(folder.join("distances/d2.npy").is_file());
+    assert!(!folder.join("distances/d2.csv").exists());
+    assert!(folder.join("summary.md").is_file());
+    assert!(run("[\"csv\", \"npy\"]").status.success());
+    assert!(folder.join("distances/d2.csv").is_file());
+    for (bad, says) in [
+        ("[]", "output.matrices = []"),
+        ("[\"mat\"]", "unknown format 'mat'"),
+    ] {
+        let output = run(bad);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(
+            !output.status.success() && stderr.contains(says),
+            "{bad}: {stderr}"
+        );
+    }
+}
+
 #[test]
 fn a_source_scale_multiplies_before_the_normalisation() {
     let dir = temp_dir("source-scale");
