@@ -437,6 +437,14 @@ fn default_matrices() -> Vec<String> {
     vec!["csv".into(), "npy".into()]
 }
 
+impl OutputConfig {
+    /// The methods (of `results`) that get their own MDS map and heat map: all of them, or
+    /// none with `method_plots = false`.
+    pub fn mapped<'a, T>(&self, results: &'a [T]) -> &'a [T] {
+        if self.method_plots { results } else { &[] }
+    }
+}
+
 impl Default for OutputConfig {
     fn default() -> Self {
         Self {

@@ -105,12 +105,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
 
     let started = Instant::now();
     if config.output.plots && !results.is_empty() {
-        // Each method's MDS map and heat map, unless `output.method_plots = false`.
-        let mapped: &[_] = if config.output.method_plots {
-            &results
-        } else {
-            &[]
-        };
+        let mapped = config.output.mapped(&results);
         let bar = progress.stage("plots", mapped.len() + 1);
         let curves: Vec<(String, eval::RocCurve)> = results
             .iter()
@@ -608,12 +603,7 @@ fn report_md(
         if config.output.roc_log_far {
             text.push_str(&format!("![ROC, log FAR](roc-log.{ext})\n\n"));
         }
-        let mapped: &[_] = if config.output.method_plots {
-            results
-        } else {
-            &[]
-        };
-        for r in mapped {
+        for r in config.output.mapped(results) {
             text.push_str(&format!(
                 "## {}\n\n![MDS map](mds-{}.{ext})\n\n![Distances](heatmap-{}.{ext})\n\n",
                 r.name, r.name, r.name
