@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Where a method's EER comes from: at the EER threshold, the false rejects within each class
+and the false accepts between each pair of classes (standard library only).
+
+    python3 scripts/confusion.py results/paper-recognition-area [METHOD ...] [--unwelded]
+        [--local-scaling K]
+
+--unwelded leaves the welded shapes out (the EER "without welded" of the summaries).
+--local-scaling K first divides every distance d(i, j) by sqrt(s_i s_j), s_i being the
+distance from shape i to its K-th nearest neighbour (Zelnik-Manor and Perona's local scaling):
+a per-query normalisation that needs no labels, to test whether classes of unequal spread are
+what defeats the single threshold.
+
+The EER and its threshold are computed as the eval crate does (crates/eval/src/roc.rs): the
+ROC's first point with FAR >= FRR and the one before it, linearly interpolated.
+"""
+import csv, math, sys
+from collections import Counter
+
+args = [a for a in sys.argv[1:] if not a.startswith("--")]
+unwelded = "--unwelded" in sys.argv
+k_scale = None
+if "--local-scaling" in sys.argv:
+    k_scale = int(sys.argv[sys.argv.index("--local-scaling") + 1])
+    args.remove(str(k_scale))
+folder, methods = args[0], args[1:]
+summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
+methods = methods or summary
+shapes = {r["name"]: r for r in csv.DictReader(open(f"{folder}/shapes.csv"))}
+
+
+def eer(pairs):
+    """(EER, threshold) of (distance, same-class) pairs, as crates/eval/src/roc.rs."""
+    pairs = sorted(pairs)
+    n_same = sum(1 for _, s in pairs if s)
+    n_diff = len(pairs) - n_same
+    points = [(-math.inf, 0.0, 1.0)]
+    acc_same = acc_diff = 0
+    i = 0
+    while i < len(pairs):
+        j = i
+        while j < len(pairs) and pairs[j][0] == pairs[i][0]:
+            acc_same += pairs[j][1]
+            acc_diff += not pairs[j][1]
+            j += 1
+        points.append((pairs[i][0], acc_diff / n_diff, 1 - acc_same / n_same))
+        i = j
+    k = next(k for k, p in enumerate(points) if p[1] >= p[2])
+    (ta, fa_a, fr_a), (tb, fa_b, fr_b) = points[k - 1], points[k]
+    s = (fr_a - fa_a) / ((fr_a - fa_a) + (fa_b - fr_b))
+    threshold = ta + s * (tb - ta) if math.isfinite(ta) else tb
+    return 100 * (fa_a + s * (fa_b - fa_a)), threshold
+
+
+for method in methods:
+    rows = list(csv.reader(open(f"{folder}/distances/{method}.csv")))
+    names = rows[0][1:]
+    d = [[float(x) for x in r[1:]] for r in rows[1:]]
+    keep = [i for i, n in enumerate(names) if not (unwelded and shapes[n]["welded"] == "true")]
+    if k_scale:
+        scale = {i: sorted(d[i][j] for j in keep if j != i)[k_scale - 1] for i in keep}
+        d = [[d[i][j] / math.sqrt(scale[i] * scale[j]) if i in scale and j in scale else 0.0
+              for j in range(len(names))] for i in range(len(names))]
+    cls = {i: shapes[names[i]]["class"] for i in keep}
+    pairs = [(d[i][j], cls[i] == cls[j], i, j) for a, i in enumerate(keep) for j in keep[a + 1:]]
+    rate, threshold = eer([(x, s) for x, s, _, _ in pairs])
+    total, wrong = Counter(), Counter()
+    for x, same, i, j in pairs:
+        key = tuple(sorted((cls[i], cls[j])))
+        total[key] += 1
+        wrong[key] += (x > threshold) if same else (x <= threshold)
+    note = (" without welded" if unwelded else "") + (f", local scaling k = {k_scale}" if k_scale else "")
+    print(f"\n{method}{note}: EER {rate:.2f}%, threshold {threshold:.4g}\n")
+    print("| classes | pairs | errors at the threshold | share |")
+    print("|---|---:|---:|---:|")
+    for key in sorted(wrong, key=lambda c: (-wrong[c] / total[c], c)):
+        if wrong[key]:
+            kind = "rejected within" if key[0] == key[1] else "accepted between"
+            label = key[0] if key[0] == key[1] else f"{key[0]} / {key[1]}"
+            print(f"| {label} ({kind}) | {total[key]} | {wrong[key]} | {100 * wrong[key] / total[key]:.0f}% |")
