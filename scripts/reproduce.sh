@@ -20,6 +20,9 @@ tisim run configs/default.toml
 tisim run configs/paper-recognition-area.toml
 tisim run configs/paper-recognition-area-males.toml   # david and michael as one class: seconds
 tisim run configs/paper-recognition-units.toml
+# The larger benchmark: every TOSCA class and both Sumner sets, with welds (about two hours
+# cold beyond the paper set's pairs, which it takes from that run's records).
+tisim run configs/benchmark-area.toml
 # The joint distance's ablations (lambda, scalarisation, symmetrisation): seconds, from the
 # records of paper-recognition-area.
 tisim run configs/paper-ablations-area.toml

@@ -6,7 +6,7 @@
 //! `GMDS_BENCH_CLASSES=cat,dog` limits the classes; `GMDS_BENCH_PAIRS=3` sets the pairs per
 //! class. `GMDS_BENCH_DIAG=1` also refines each embedding from the true correspondence (how far
 //! the stress minimum drifts from it); `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`,
-//! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS` and `GMDS_STARTS` override the defaults (the
+//! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1) and `GMDS_TOLERANCE` override the defaults (the
 //! comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table
 //! alone.
 #![allow(clippy::print_stdout, missing_docs)]
@@ -68,6 +68,14 @@ fn main() {
         env("GMDS_MODEL_EXTREMITIES").unwrap_or(params.n_model_extremities);
     params.n_assignments = env("GMDS_ASSIGNMENTS").unwrap_or(params.n_assignments);
     params.n_starts = env("GMDS_STARTS").unwrap_or(params.n_starts);
+    params.n_coarse = env("GMDS_COARSE").unwrap_or(params.n_coarse);
+    params.jumps = env("GMDS_JUMPS").map_or(params.jumps, |j| j != 0);
+    if let Some(t) = std::env::var("GMDS_TOLERANCE")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        params.tolerance = t;
+    }
     let single = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -127,14 +135,16 @@ fn main() {
                 let from_truth =
                     gmds::embed_from(x.model.distances(), &y.model, &params, &truth).unwrap();
                 println!(
-                    "  {} -> {}: error {:.2}% distortion {:.4} (start {}, {} sweeps, converged {}); from truth: distortion {:.4}, error {:.2}%",
+                    "  {} -> {}: error {:.2}% stress {:.5e} distortion {:.4} (start {}, {} sweeps, converged {}); from truth: stress {:.5e} distortion {:.4}, error {:.2}%",
                     x.name,
                     y.name,
                     100.0 * error,
+                    e.stress,
                     e.distortion,
                     e.start,
                     e.iterations,
                     e.converged,
+                    from_truth.stress,
                     from_truth.distortion,
                     100.0
                         * common::mean_error(

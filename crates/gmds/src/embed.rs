@@ -58,6 +58,17 @@ pub struct GmdsParams {
     pub n_assignments: usize,
     /// Starts refined (the best scored), per direction.
     pub n_starts: usize,
+    /// Probe points of the coarse level (0: none). With a coarse level, every assignment's
+    /// placement of these points (the coarsest in farthest-point order from the most eccentric
+    /// point) is refined alone first, the starts are ranked by that stress, and the other
+    /// points of the best `n_starts` are placed from the refined coarse points (the GMDS
+    /// papers' multiresolution). Without one, starts are ranked by the unrefined stress of all
+    /// points placed from the extremities.
+    pub n_coarse: usize,
+    /// Whether refinement rounds end with a sweep of jumps: each point moved to the sample of
+    /// least stress if that is lower (a move out of a local minimum that a continuous step
+    /// cannot leave). [`embed_from`] always jumps.
+    pub jumps: bool,
     /// Most sweeps (each moves every point once) per round of continuous moves.
     pub max_iterations: usize,
     /// Relative stress decrease of a sweep below which a round has converged.
@@ -84,6 +95,8 @@ impl Default for GmdsParams {
             n_model_extremities: 12,
             n_assignments: 32,
             n_starts: 4,
+            n_coarse: 0,
+            jumps: false,
             max_iterations: 100,
             tolerance: 1e-4,
         }
@@ -128,6 +141,13 @@ impl GmdsParams {
                 "n_starts",
                 self.n_starts.to_string(),
                 "between 1 and n_assignments",
+            );
+        }
+        if self.n_coarse != 0 && self.n_coarse < 2 * self.n_extremities {
+            return bad(
+                "n_coarse",
+                self.n_coarse.to_string(),
+                "0 or at least twice n_extremities",
             );
         }
         if self.max_iterations == 0 {
@@ -218,13 +238,14 @@ pub fn embed(
     // The coarsest probe points, twice as many as the extremities matched: the first
     // `n_extremities` are matched, and all of them may swap places (the pairs whose exchange
     // a single-point move cannot make, at a cost quadratic in their number).
-    let swappable = farthest_order(
+    let coarse = farthest_order(
         n,
-        2 * params.n_extremities,
+        params.n_coarse.max(2 * params.n_extremities),
         probe_first,
         |a, b| target[[a, b]],
         |_| true,
     );
+    let swappable = coarse[..coarse.len().min(2 * params.n_extremities)].to_vec();
     let d = model.distances();
     let model_first = most_eccentric(d, |v| model.is_in_triangle(v));
     let model_extremities = farthest_order(
@@ -240,6 +261,7 @@ pub fn embed(
         .min(swappable.len())
         .min(model_extremities.len());
     let probe_extremities = &swappable[..n_matched];
+    let with_coarse = params.n_coarse > 0;
     let candidates = starts(
         model,
         fit,
@@ -247,18 +269,38 @@ pub fn embed(
             probe: probe_extremities,
             model: &model_extremities,
             n_assignments: params.n_assignments,
-            n_starts: params.n_starts,
+            n_starts: if with_coarse {
+                params.n_assignments
+            } else {
+                params.n_starts
+            },
         },
     );
     let mut scratch = Scratch::default();
+    let placements: Vec<Vec<SurfacePoint>> = if with_coarse {
+        coarse_level(
+            model,
+            fit,
+            params,
+            &coarse,
+            &swappable,
+            candidates,
+            &mut scratch,
+        )
+    } else {
+        candidates
+            .into_iter()
+            .map(|(_, vertices)| vertices.iter().map(|&v| model.vertex_point(v)).collect())
+            .collect()
+    };
     let mut best: Option<Embedding> = None;
-    for (start, (_, vertices)) in candidates.into_iter().enumerate() {
+    for (start, points) in placements.into_iter().enumerate() {
         let mut solver = Solver::new(model, fit, params.interpolation);
-        for (i, &v) in vertices.iter().enumerate() {
-            solver.add(i, model.vertex_point(v));
+        for (i, &p) in points.iter().enumerate() {
+            solver.add(i, p);
         }
         solver.swappable = swappable.clone();
-        let (sweeps, converged) = solver.refine(params, &mut scratch, false);
+        let (sweeps, converged) = solver.refine(params, &mut scratch, params.jumps);
         let stress = solver.total();
         let embedding = Embedding {
             distortion: solver.distortion(),
@@ -273,6 +315,57 @@ pub fn embed(
         }
     }
     Ok(best.expect("at least one start"))
+}
+
+/// The multiresolution start: each placement's coarse points refined alone, ranked by their
+/// stress; for the best `n_starts`, every other point placed at the sample of least stress
+/// against the refined coarse points. Returns one point per probe point for each.
+fn coarse_level<'a>(
+    model: &'a Model,
+    fit: Fit<'a>,
+    params: &GmdsParams,
+    coarse: &[usize],
+    swappable: &[usize],
+    candidates: Vec<(f64, Vec<usize>)>,
+    scratch: &mut Scratch,
+) -> Vec<Vec<SurfacePoint>> {
+    let mut refined: Vec<(f64, Vec<SurfacePoint>)> = candidates
+        .into_iter()
+        .map(|(_, vertices)| {
+            let mut solver = Solver::new(model, fit, params.interpolation);
+            for &i in coarse {
+                solver.add(i, model.vertex_point(vertices[i]));
+            }
+            solver.swappable = swappable.to_vec();
+            solver.refine(params, scratch, params.jumps);
+            (solver.total(), solver.points)
+        })
+        .collect();
+    // A stable sort: ties keep the assignment search's order.
+    refined.sort_by(|a, b| a.0.total_cmp(&b.0));
+    refined.truncate(params.n_starts);
+    refined
+        .into_iter()
+        .map(|(_, points)| {
+            let mut solver = Solver::new(model, fit, params.interpolation);
+            for &i in coarse {
+                solver.add(i, points[i]);
+            }
+            let n = fit.target.nrows();
+            (0..n)
+                .map(|i| {
+                    if coarse.contains(&i) {
+                        return points[i];
+                    }
+                    solver.vertex_costs(i, &mut scratch.costs, &mut scratch.field);
+                    let v = (0..model.n_vertices())
+                        .min_by(|&a, &b| scratch.costs[a].total_cmp(&scratch.costs[b]))
+                        .expect("samples");
+                    model.vertex_point(v)
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Refines a given embedding of the probe's first `params.n_probe` points (`start`, one point
@@ -905,5 +998,15 @@ mod tests {
             ..GmdsParams::default()
         };
         assert!(bad.check().unwrap_err().to_string().contains("norm = 1"));
+        let bad = GmdsParams {
+            n_coarse: 8,
+            ..GmdsParams::default()
+        };
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("n_coarse = 8")
+        );
     }
 }

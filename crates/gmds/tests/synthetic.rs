@@ -44,14 +44,26 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
             40,
             n / 2,
         );
-        let e = gmds::embed(probe.model.distances(), &model.model, &params(40)).unwrap();
         let radius = model.model.diameter() / 300f64.sqrt();
-        assert!(
-            e.distortion < 0.2 * radius,
-            "{}: distortion {} against a sampling radius of about {radius}",
-            shape.name,
-            e.distortion
-        );
+        // The default search, and the coarse level with jumps.
+        for params in [
+            params(40),
+            GmdsParams {
+                n_coarse: 20,
+                jumps: true,
+                ..params(40)
+            },
+        ] {
+            let e = gmds::embed(probe.model.distances(), &model.model, &params).unwrap();
+            assert!(
+                e.distortion < 0.2 * radius,
+                "{} (n_coarse {}, jumps {}): distortion {} against a sampling radius of about {radius}",
+                shape.name,
+                params.n_coarse,
+                params.jumps,
+                e.distortion
+            );
+        }
     }
 }
 

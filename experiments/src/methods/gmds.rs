@@ -61,6 +61,12 @@ struct Keys {
     /// Starts refined per direction.
     #[serde(skip_serializing_if = "Option::is_none")]
     n_starts: Option<usize>,
+    /// Probe points of the coarse level (0: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_coarse: Option<usize>,
+    /// Refinement rounds end with jumps to the best sample.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    jumps: Option<bool>,
     /// Most sweeps per refinement.
     #[serde(skip_serializing_if = "Option::is_none")]
     max_iterations: Option<usize>,
@@ -111,6 +117,8 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         n_model_extremities: keys.n_model_extremities.unwrap_or(d.n_model_extremities),
         n_assignments: keys.n_assignments.unwrap_or(d.n_assignments),
         n_starts: keys.n_starts.unwrap_or(d.n_starts),
+        n_coarse: keys.n_coarse.unwrap_or(d.n_coarse),
+        jumps: keys.jumps.unwrap_or(d.jumps),
         max_iterations: keys.max_iterations.unwrap_or(d.max_iterations),
         tolerance: keys.tolerance.unwrap_or(d.tolerance),
     };
@@ -241,6 +249,20 @@ fn shape_of(surface: SampledSurface) -> Result<GmdsShape> {
     })
 }
 
+/// The key of a pair's record. Records made before `n_coarse` and `jumps` existed were made
+/// without either, which their defaults (0 and false) still are: such parameters keep the
+/// older key, so those records stay valid; any other value adds both to it.
+fn compare_key(params: &gmds::GmdsParams) -> String {
+    let key = format!("gmds v1 {params:?}");
+    let added = format!(", n_coarse: {}, jumps: {}", params.n_coarse, params.jumps);
+    let key = key.replace(&added, "");
+    if params.n_coarse == 0 && !params.jumps {
+        key
+    } else {
+        format!("{key} n_coarse={} jumps={}", params.n_coarse, params.jumps)
+    }
+}
+
 impl Method for Gmds {
     type Description = GmdsShape;
     type Record = GmdsRecord;
@@ -266,6 +288,8 @@ impl Method for Gmds {
             n_model_extremities: Some(p.n_model_extremities),
             n_assignments: Some(p.n_assignments),
             n_starts: Some(p.n_starts),
+            n_coarse: Some(p.n_coarse),
+            jumps: Some(p.jumps),
             max_iterations: Some(p.max_iterations),
             tolerance: Some(p.tolerance),
         })
@@ -277,7 +301,7 @@ impl Method for Gmds {
         sampled_surface_key(&self.sampling)
     }
     fn compare_key(&self) -> String {
-        format!("gmds v1 {:?}", self.params)
+        compare_key(&self.params)
     }
     fn is_symmetric(&self) -> bool {
         true
@@ -327,5 +351,25 @@ impl Method for Gmds {
             backward: result.backward,
             cross: result.cross,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_parameters_keep_the_key_of_records_made_before_the_coarse_level_and_jumps() {
+        let d = gmds::GmdsParams::default();
+        assert_eq!(
+            compare_key(&d),
+            "gmds v1 GmdsParams { n_probe: 100, interpolation: ThreePoint, norm: 2.0, \
+             weighting: Sammon, cross_term: true, n_extremities: 6, n_model_extremities: 12, \
+             n_assignments: 32, n_starts: 4, max_iterations: 100, tolerance: 0.0001 }"
+        );
+        let jumps = compare_key(&gmds::GmdsParams { jumps: true, ..d });
+        let coarse = compare_key(&gmds::GmdsParams { n_coarse: 20, ..d });
+        assert!(jumps.ends_with("n_coarse=0 jumps=true"), "{jumps}");
+        assert!(coarse.ends_with("n_coarse=20 jumps=false"), "{coarse}");
     }
 }
