@@ -13,7 +13,8 @@
 //! halved until the point's own stress decreases (Armijo), so the total stress never rises. A
 //! point on a sample takes its step in the triangle of its fan that the step points into (every
 //! fan triangle where none does), so it cannot be trapped there. Discrete moves alternate with
-//! the continuous ones: each point may jump to the sample that minimises its stress.
+//! the continuous ones: swaps of the coarsest points, and where asked (`jumps`) each point's
+//! jump to the sample that minimises its stress.
 //!
 //! Local minima decide GMDS (left–right flips, swapped limbs): starts come from intrinsic
 //! information only ([`crate::start`]: the shapes' extremities matched by a pruned exhaustive
@@ -83,7 +84,10 @@ impl Default for GmdsParams {
     /// limbs, head, tail); twelve model extremities leave room for points that the model's
     /// farthest-point order takes before a tip (ears, elbows). 32 assignments keep each one's
     /// mirror image and the near-ties between limbs; four of them are refined, which keeps a
-    /// direction under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`).
+    /// direction under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`). No
+    /// coarse level and no jumps: on 26 TOSCA pose pairs the coarse level ranked starts worse
+    /// (mean error 6.22% against 5.63%) and jumps gained little (5.51%) for about three
+    /// times the time (the bench with `GMDS_COARSE=20`, `GMDS_JUMPS=1`).
     fn default() -> Self {
         Self {
             n_probe: 100,
