@@ -239,9 +239,10 @@ pub fn embed(
         },
     };
     let probe_first = most_eccentric(target, |_| true);
-    // The coarsest probe points, twice as many as the extremities matched: the first
-    // `n_extremities` are matched, and all of them may swap places (the pairs whose exchange
-    // a single-point move cannot make, at a cost quadratic in their number).
+    // The coarsest probe points: the coarse level if there is one, and at least twice as many
+    // as the extremities matched. The first `n_extremities` are matched, and the first
+    // `2 n_extremities` may swap places (the pairs whose exchange a single-point move cannot
+    // make, at a cost quadratic in their number).
     let coarse = farthest_order(
         n,
         params.n_coarse.max(2 * params.n_extremities),
