@@ -17,12 +17,14 @@ ROC's first point with FAR >= FRR and the one before it, linearly interpolated.
 import csv, math, sys
 from collections import Counter
 
-args = [a for a in sys.argv[1:] if not a.startswith("--")]
-unwelded = "--unwelded" in sys.argv
+argv = sys.argv[1:]
+unwelded = "--unwelded" in argv
 k_scale = None
-if "--local-scaling" in sys.argv:
-    k_scale = int(sys.argv[sys.argv.index("--local-scaling") + 1])
-    args.remove(str(k_scale))
+if "--local-scaling" in argv:
+    at = argv.index("--local-scaling")
+    k_scale = int(argv[at + 1])
+    del argv[at:at + 2]
+args = [a for a in argv if not a.startswith("--")]
 folder, methods = args[0], args[1:]
 summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
 methods = methods or summary

@@ -518,8 +518,6 @@ fn config_errors_name_the_key() {
     );
 }
 
-/// Two sources of one tetrahedron, the second scaled by 10 on reading: the manifest records each
-/// factor, and unit area makes the two meshes one.
 /// `[output] matrices` chooses the matrix files; the summary is written either way.
 #[test]
 fn matrices_are_written_in_the_formats_asked_for() {
@@ -562,6 +560,8 @@ fn matrices_are_written_in_the_formats_asked_for() {
     }
 }
 
+/// Two sources of one tetrahedron, the second scaled by 10 on reading: the manifest records each
+/// factor, and unit area makes the two meshes one.
 #[test]
 fn a_source_scale_multiplies_before_the_normalisation() {
     let dir = temp_dir("source-scale");

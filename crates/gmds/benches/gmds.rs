@@ -4,9 +4,11 @@
 //!
 //! `cargo bench -p gmds` (needs the shared data: `$TISIM_DATA_DIR`, else `../shared/data`).
 //! `GMDS_BENCH_CLASSES=cat,dog` limits the classes; `GMDS_BENCH_PAIRS=3` sets the pairs per
-//! class. `GMDS_BENCH_DIAG=1` also refines each embedding from the true correspondence (how far
-//! the stress minimum drifts from it); `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`,
-//! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1) and `GMDS_TOLERANCE` override the defaults (the
+//! class. `GMDS_BENCH_DIAG=1` also refines each embedding from the true correspondence and
+//! prints both stresses (whether the search or the criterion misses the true map) and the
+//! refined map's error (how far the stress minimum drifts from it). `GMDS_WEIGHTING=uniform`,
+//! `GMDS_EXTREMITIES`, `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_STARTS`,
+//! `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1) and `GMDS_TOLERANCE` override the defaults (the
 //! comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table
 //! alone.
 #![allow(clippy::print_stdout, missing_docs)]
@@ -58,24 +60,17 @@ fn main() {
     {
         params.weighting = w;
     }
-    let env = |name: &str| {
-        std::env::var(name)
-            .ok()
-            .and_then(|v| v.parse::<usize>().ok())
-    };
+    fn env<T: std::str::FromStr>(name: &str) -> Option<T> {
+        std::env::var(name).ok().and_then(|v| v.parse().ok())
+    }
     params.n_extremities = env("GMDS_EXTREMITIES").unwrap_or(params.n_extremities);
     params.n_model_extremities =
         env("GMDS_MODEL_EXTREMITIES").unwrap_or(params.n_model_extremities);
     params.n_assignments = env("GMDS_ASSIGNMENTS").unwrap_or(params.n_assignments);
     params.n_starts = env("GMDS_STARTS").unwrap_or(params.n_starts);
     params.n_coarse = env("GMDS_COARSE").unwrap_or(params.n_coarse);
-    params.jumps = env("GMDS_JUMPS").map_or(params.jumps, |j| j != 0);
-    if let Some(t) = std::env::var("GMDS_TOLERANCE")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-    {
-        params.tolerance = t;
-    }
+    params.jumps = env::<u8>("GMDS_JUMPS").map_or(params.jumps, |j| j != 0);
+    params.tolerance = env("GMDS_TOLERANCE").unwrap_or(params.tolerance);
     let single = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
