@@ -70,6 +70,14 @@ fn main() {
     params.n_starts = env("GMDS_STARTS").unwrap_or(params.n_starts);
     params.n_coarse = env("GMDS_COARSE").unwrap_or(params.n_coarse);
     params.jumps = env::<u8>("GMDS_JUMPS").map_or(params.jumps, |j| j != 0);
+    params.n_anchors = env("GMDS_ANCHORS").unwrap_or(params.n_anchors);
+    params.histogram_weight = env("GMDS_HISTOGRAM").unwrap_or(params.histogram_weight);
+    if let Some(p) = std::env::var("GMDS_PLACEMENT")
+        .ok()
+        .and_then(|p| gmds::Placement::from_name(&p))
+    {
+        params.placement = p;
+    }
     params.tolerance = env("GMDS_TOLERANCE").unwrap_or(params.tolerance);
     let single = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -123,6 +131,52 @@ fn main() {
                     converged: true,
                     start: 0,
                 };
+                let (pe, me) = (
+                    common::point_errors(y, &e, &probe),
+                    common::point_errors(y, &e, &mirror),
+                );
+                println!(
+                    "  per point the better of plain and mirrored: {:.2}%",
+                    100.0 * pe.iter().zip(&me).map(|(a, b)| a.min(*b)).sum::<f64>()
+                        / pe.len() as f64
+                );
+                let off: Vec<String> =
+                    common::point_errors(y, &e, if mirrored { &mirror } else { &probe })
+                        .iter()
+                        .enumerate()
+                        .filter(|&(_, &err)| err > 0.1)
+                        .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
+                        .collect();
+                println!(
+                    "  off by over 10% (probe point: error %): {}",
+                    off.join(" ")
+                );
+                {
+                    // Where the true images of the probe's extremities are among the model's.
+                    let dx = x.model.distances();
+                    let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+                    let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+                    let probe_ext = gmds::extremities(block, params.n_extremities);
+                    let model_ext = y.model.extremities(params.n_model_extremities);
+                    let dy = y.model.distances();
+                    let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
+                    let line: Vec<String> = probe_ext
+                        .iter()
+                        .map(|&p| {
+                            let tv = y.model.triangles()[truth[p].triangle as usize]
+                                [truth[p].barycentric.iter().position(|&b| b > 0.5).unwrap()]
+                                as usize;
+                            let (k, dist) = model_ext
+                                .iter()
+                                .enumerate()
+                                .map(|(k, &v)| (k, dy[[tv, v]]))
+                                .min_by(|a, b| a.1.total_cmp(&b.1))
+                                .unwrap();
+                            format!("{p}->ext{k} ({:.1}%)", 100.0 * dist / y.model.diameter())
+                        })
+                        .collect();
+                    println!("  probe extremities' true images: {}", line.join(", "));
+                }
                 println!(
                     "  truth at samples: error {:.2}%",
                     100.0 * common::mean_error(y, &placed, if mirrored { &mirror } else { &probe })

@@ -33,7 +33,7 @@ use ndarray::{ArrayView2, Axis};
 use crate::error::GmdsError;
 use crate::interpolation::{Interpolation, quadratic, quadratic_gradient};
 use crate::model::{Model, SurfacePoint};
-use crate::start::{Cost, Fit, StartSearch, farthest_order, most_eccentric, starts};
+use crate::start::{Cost, Fit, Placement, StartSearch, farthest_order, most_eccentric, starts};
 
 /// GMDS parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +70,13 @@ pub struct GmdsParams {
     /// least stress if that is lower (a move out of a local minimum that a continuous step
     /// cannot leave). [`embed_from`] always jumps.
     pub jumps: bool,
+    /// How starts place the probe's points from an assignment of the extremities.
+    pub placement: Placement,
+    /// Sequential placement fits each point against the extremities and its `n_anchors`
+    /// nearest placed points (0: all placed points).
+    pub n_anchors: usize,
+    /// Weight of each extremity's distance-distribution bound in the assignment search.
+    pub histogram_weight: f64,
     /// Most sweeps (each moves every point once) per round of continuous moves.
     pub max_iterations: usize,
     /// Relative stress decrease of a sweep below which a round has converged.
@@ -81,13 +88,18 @@ impl Default for GmdsParams {
     /// distances, see the crate docs); p = 2, the norm the GMDS papers minimise (p large is
     /// noisier: one misplaced point decides it); Sammon weights (see the module docs); the
     /// cross term on, as eq. 12 has it. Six probe extremities are the tips of a body (four
-    /// limbs, head, tail); twelve model extremities leave room for points that the model's
-    /// farthest-point order takes before a tip (ears, elbows). 32 assignments keep each one's
-    /// mirror image and the near-ties between limbs; four of them are refined, which keeps a
-    /// direction under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`). No
+    /// limbs, head, tail). Sixteen model extremities: the model's farthest-point order takes
+    /// other points (ears, elbows) before some tips, and with twelve a tip of dog2 was missing
+    /// (the true image of dog1's was the 14th). The search's cost adds each extremity's
+    /// distance-distribution bound at weight 1, the bound as it is: without it the
+    /// stress among six extremities ties the four legs' permutations, and the true assignment
+    /// of dog1 → dog2 was not among the 32 kept. 32 assignments keep each one's mirror image
+    /// and the near-ties between limbs; four of them are refined, which keeps a direction
+    /// under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`). Sequential
+    /// placement against all placed points: near points decide how a limb is turned. No
     /// coarse level and no jumps: on 26 TOSCA pose pairs the coarse level ranked starts worse
-    /// (mean error 6.22% against 5.63%) and jumps gained little (5.51%) for about three
-    /// times the time (the bench with `GMDS_COARSE=20`, `GMDS_JUMPS=1`).
+    /// (mean error 6.22% against 5.63% with the first search) and jumps gained little (5.51%)
+    /// for about three times the time (the bench with `GMDS_COARSE=20`, `GMDS_JUMPS=1`).
     fn default() -> Self {
         Self {
             n_probe: 100,
@@ -96,11 +108,14 @@ impl Default for GmdsParams {
             weighting: Weighting::Sammon,
             cross_term: true,
             n_extremities: 6,
-            n_model_extremities: 12,
+            n_model_extremities: 16,
             n_assignments: 32,
             n_starts: 4,
             n_coarse: 0,
             jumps: false,
+            placement: Placement::Sequential,
+            n_anchors: 0,
+            histogram_weight: 1.0,
             max_iterations: 100,
             tolerance: 1e-4,
         }
@@ -152,6 +167,13 @@ impl GmdsParams {
                 "n_coarse",
                 self.n_coarse.to_string(),
                 "0 or at least twice n_extremities",
+            );
+        }
+        if !(self.histogram_weight >= 0.0 && self.histogram_weight.is_finite()) {
+            return bad(
+                "histogram_weight",
+                self.histogram_weight.to_string(),
+                "finite and at least 0",
             );
         }
         if self.max_iterations == 0 {
@@ -251,15 +273,7 @@ pub fn embed(
         |_| true,
     );
     let swappable = coarse[..coarse.len().min(2 * params.n_extremities)].to_vec();
-    let d = model.distances();
-    let model_first = most_eccentric(d, |v| model.is_in_triangle(v));
-    let model_extremities = farthest_order(
-        model.n_vertices(),
-        params.n_model_extremities,
-        model_first,
-        |a, b| d[[a, b]],
-        |v| model.is_in_triangle(v),
-    );
+    let model_extremities = model.extremities(params.n_model_extremities);
     // A model with fewer extremities than asked (a tiny one) matches as many as it has.
     let n_matched = params
         .n_extremities
@@ -267,6 +281,7 @@ pub fn embed(
         .min(model_extremities.len());
     let probe_extremities = &swappable[..n_matched];
     let with_coarse = params.n_coarse > 0;
+    let sequence = farthest_order(n, n, probe_extremities[0], |a, b| target[[a, b]], |_| true);
     let candidates = starts(
         model,
         fit,
@@ -274,6 +289,10 @@ pub fn embed(
             probe: probe_extremities,
             model: &model_extremities,
             n_assignments: params.n_assignments,
+            placement: params.placement,
+            n_anchors: params.n_anchors,
+            histogram_weight: params.histogram_weight,
+            sequence: &sequence,
             n_starts: if with_coarse {
                 params.n_assignments
             } else {
@@ -1012,6 +1031,16 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("n_coarse = 8")
+        );
+        let bad = GmdsParams {
+            histogram_weight: -1.0,
+            ..GmdsParams::default()
+        };
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("histogram_weight = -1")
         );
     }
 }

@@ -1,17 +1,24 @@
 //! Starts from intrinsic information only: the extremities of the two shapes matched by an
-//! exhaustive, pruned search, then every probe point placed by its distances to the matched
-//! extremities.
+//! exhaustive, pruned search, then every probe point placed from the matched extremities.
 //!
 //! The first farthest-point samples of a surface are its extremities (tips of limbs, tail,
 //! head), in any pose. The probe's first `n_extremities` (farthest-point order from its point
 //! of largest eccentricity) are assigned injectively to the model's first `n_model_extremities`
-//! by a depth-first search that keeps the `n_assignments` assignments of least stress among the
-//! extremities (branches whose partial stress exceeds the worst kept are cut). Each kept
-//! assignment places every probe point at the model sample whose distances to the assigned
-//! extremities best match the point's own (geodesic "coordinates" in the extremities), and is
-//! scored by the stress of all points. This ranks starts by the whole shape, not by a handful
-//! of long distances between extremities, which near-isometric poses distort as much as a
-//! wrong limb does. Mirror-image assignments score alike and are both kept.
+//! by a depth-first search that keeps the `n_assignments` assignments of least cost (branches
+//! whose partial cost exceeds the worst kept are cut). The cost is the stress among the
+//! extremities plus, weighted by `histogram_weight`, each extremity's distribution cost
+//! ([`row_bound`]: its sorted distances to all probe points against the quantiles of its
+//! image's distances to all model samples). The stress among six points ties the permutations
+//! of four legs; the distributions tell a leg's tip from a tail's or a nose's.
+//!
+//! Each kept assignment then places the other probe points, by [`Placement`]: each at the
+//! model sample whose distances to the assigned extremities best match the point's own
+//! (geodesic "coordinates" in the extremities), or one by one in farthest-point order, each at
+//! the sample of least stress against all placed before it (near points decide how a limb is
+//! turned, which distances to far tips barely tell). Placements are scored by the stress of all
+//! points: this ranks starts by the whole shape, not by a handful of long distances between
+//! extremities, which near-isometric poses distort as much as a wrong limb does. Mirror-image
+//! assignments score alike and are both kept.
 
 use ndarray::ArrayView2;
 
@@ -89,6 +96,33 @@ pub(crate) fn most_eccentric(d: ArrayView2<f64>, allowed: impl Fn(usize) -> bool
         .expect("a point")
 }
 
+/// The first `count` extremities of a shape of distance matrix `d`: farthest-point order from
+/// its point of largest eccentricity (how [`crate::embed`] picks the probe's).
+pub fn extremities(d: ArrayView2<f64>, count: usize) -> Vec<usize> {
+    farthest_order(
+        d.nrows(),
+        count,
+        most_eccentric(d, |_| true),
+        |a, b| d[[a, b]],
+        |_| true,
+    )
+}
+
+impl Model {
+    /// The model's first `count` extremities among the samples in a triangle (those the
+    /// search may assign the probe's to).
+    pub fn extremities(&self, count: usize) -> Vec<usize> {
+        let d = self.distances();
+        farthest_order(
+            self.n_vertices(),
+            count,
+            most_eccentric(d, |v| self.is_in_triangle(v)),
+            |a, b| d[[a, b]],
+            |v| self.is_in_triangle(v),
+        )
+    }
+}
+
 /// What the search is asked for.
 pub(crate) struct StartSearch<'a> {
     /// The probe's extremities.
@@ -99,60 +133,219 @@ pub(crate) struct StartSearch<'a> {
     pub(crate) n_assignments: usize,
     /// Placements returned.
     pub(crate) n_starts: usize,
+    /// Weight of each assigned extremity's distribution cost ([`row_bound`], halved: a
+    /// point's row counts each pair once of the two times the stress does) in the search's
+    /// cost (0: the stress among the extremities alone).
+    pub(crate) histogram_weight: f64,
+    /// How the probe's points are placed from an assignment.
+    pub(crate) placement: Placement,
+    /// Placed points (besides the extremities) that sequential placement fits each point
+    /// against: its nearest in the probe (0: all).
+    pub(crate) n_anchors: usize,
+    /// The probe's points in farthest-point order from its first extremity (the order of
+    /// sequential placement).
+    pub(crate) sequence: &'a [usize],
+}
+
+/// How a start places the probe's points from an assignment of its extremities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Placement {
+    /// Each point at the sample whose distances to the assigned extremities best match its
+    /// own.
+    #[default]
+    Extremities,
+    /// One by one in farthest-point order, each at the sample of least stress against all
+    /// placed before it: near points decide how a limb is turned, which distances to the
+    /// far extremities barely tell.
+    Sequential,
+    /// Both: `n_starts` of each.
+    Both,
+}
+
+impl Placement {
+    /// The name in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Extremities => "extremities",
+            Self::Sequential => "sequential",
+            Self::Both => "both",
+        }
+    }
+
+    /// Parses [`Placement::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::Extremities, Self::Sequential, Self::Both]
+            .into_iter()
+            .find(|p| p.name() == name)
+    }
 }
 
 /// Up to `n_starts` placements of every probe point on model samples (`result[k][i]`: the
-/// sample of probe point i), best first, with their stress.
+/// sample of probe point i) of each kind asked for, best first within each kind, with their
+/// stress.
 pub(crate) fn starts<'a>(
     model: &'a Model,
     fit: Fit<'a>,
     search: &StartSearch<'a>,
 ) -> Vec<(f64, Vec<usize>)> {
     let assignments = match_extremities(model, fit, search);
-    let d = model.distances();
     let n = fit.target.nrows();
-    let m = model.n_vertices();
-    let mut placements: Vec<(f64, Vec<usize>)> = assignments
-        .iter()
-        .map(|(_, assignment)| {
-            let mut costs = vec![0.0; m];
-            let mut placed = vec![0usize; n];
-            for (i, slot) in placed.iter_mut().enumerate() {
-                if let Some(k) = search.probe.iter().position(|&p| p == i) {
-                    *slot = assignment[k];
-                    continue;
-                }
-                for (c, v) in costs.iter_mut().zip(0..m) {
-                    *c = if model.is_in_triangle(v) {
-                        0.0
-                    } else {
-                        f64::INFINITY
-                    };
-                }
-                for (&p, &a) in search.probe.iter().zip(assignment) {
-                    let (delta, w) = (fit.target[[i, p]], fit.weight[[i, p]]);
-                    for (c, &dv) in costs.iter_mut().zip(d.row(a)) {
-                        *c += w * fit.cost.of(dv - delta);
-                    }
-                }
-                *slot = (0..m)
-                    .min_by(|&a, &b| costs[a].total_cmp(&costs[b]))
-                    .expect("samples");
-            }
-            let mut stress = 0.0;
-            for i in 0..n {
-                for j in i + 1..n {
-                    let r = d[[placed[i], placed[j]]] - fit.target[[i, j]];
-                    stress += fit.weight[[i, j]] * fit.cost.of(r);
-                }
-            }
-            (stress, placed)
-        })
+    let mut costs = vec![0.0; model.n_vertices()];
+    let mut kinds: Vec<PlaceRule> = Vec::new();
+    if search.placement != Placement::Sequential {
+        kinds.push(place_by_extremities);
+    }
+    if search.placement != Placement::Extremities {
+        kinds.push(place_in_sequence);
+    }
+    let mut all = Vec::new();
+    for place in kinds {
+        let mut placements: Vec<(f64, Vec<usize>)> = assignments
+            .iter()
+            .map(|(_, assignment)| {
+                let mut placed = vec![0usize; n];
+                place(model, fit, search, assignment, &mut placed, &mut costs);
+                (sample_stress(model, fit, &placed), placed)
+            })
+            .collect();
+        placements.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        placements.dedup_by(|a, b| a.1 == b.1);
+        placements.retain(|p| !all.iter().any(|q: &(f64, Vec<usize>)| q.1 == p.1));
+        placements.truncate(search.n_starts);
+        all.extend(placements);
+    }
+    all
+}
+
+/// A placement rule: sets `placed` (the sample of each probe point) from an assignment of the
+/// extremities, with `costs` as scratch.
+type PlaceRule = fn(&Model, Fit, &StartSearch, &[usize], &mut [usize], &mut [f64]);
+
+/// The stress of probe points placed on samples (exact distances, no interpolation).
+fn sample_stress(model: &Model, fit: Fit, placed: &[usize]) -> f64 {
+    let d = model.distances();
+    let mut stress = 0.0;
+    for i in 0..placed.len() {
+        for j in i + 1..placed.len() {
+            let r = d[[placed[i], placed[j]]] - fit.target[[i, j]];
+            stress += fit.weight[[i, j]] * fit.cost.of(r);
+        }
+    }
+    stress
+}
+
+/// Sets `costs` to zero at samples in a triangle and to infinity elsewhere.
+fn clear_costs(model: &Model, costs: &mut [f64]) {
+    for (v, c) in costs.iter_mut().enumerate() {
+        *c = if model.is_in_triangle(v) {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+    }
+}
+
+/// The sample of least cost.
+fn least(costs: &[f64]) -> usize {
+    (0..costs.len())
+        .min_by(|&a, &b| costs[a].total_cmp(&costs[b]))
+        .expect("samples")
+}
+
+/// The distribution cost of probe point i at sample v: its distances to the other probe
+/// points, sorted, against the same quantiles of v's distances to all samples (the least-cost
+/// pairing of the two distributions). It is what point i's share of the stress would be at
+/// least if the other points' images were spread over the model as its samples are, which
+/// the images of farthest-point samples under a near-isometry nearly are; tips of legs, tails
+/// and heads differ in it where the few distances among extremities do not.
+pub(crate) fn row_bound(model: &Model, fit: Fit, i: usize, v: usize) -> f64 {
+    let mut own: Vec<(f64, f64)> = (0..fit.target.nrows())
+        .filter(|&j| j != i)
+        .map(|j| (fit.target[[i, j]], fit.weight[[i, j]]))
         .collect();
-    placements.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-    placements.dedup_by(|a, b| a.1 == b.1);
-    placements.truncate(search.n_starts);
-    placements
+    own.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut row: Vec<f64> = (0..model.n_vertices())
+        .filter(|&u| u != v && model.is_in_triangle(u))
+        .map(|u| model.distances()[[v, u]])
+        .collect();
+    row.sort_by(f64::total_cmp);
+    let k = own.len() as f64;
+    own.iter()
+        .enumerate()
+        .map(|(q, &(delta, w))| {
+            let at = ((q as f64 + 0.5) / k * row.len() as f64) as usize;
+            w * fit.cost.of(row[at.min(row.len() - 1)] - delta)
+        })
+        .sum()
+}
+
+/// Places the extremities where `assignment` puts them and every other probe point at the
+/// sample whose distances to them best match its own.
+fn place_by_extremities(
+    model: &Model,
+    fit: Fit,
+    search: &StartSearch,
+    assignment: &[usize],
+    placed: &mut [usize],
+    costs: &mut [f64],
+) {
+    let d = model.distances();
+    for (i, slot) in placed.iter_mut().enumerate() {
+        if let Some(k) = search.probe.iter().position(|&p| p == i) {
+            *slot = assignment[k];
+            continue;
+        }
+        clear_costs(model, costs);
+        for (&p, &a) in search.probe.iter().zip(assignment) {
+            let (delta, w) = (fit.target[[i, p]], fit.weight[[i, p]]);
+            for (c, &dv) in costs.iter_mut().zip(d.row(a)) {
+                *c += w * fit.cost.of(dv - delta);
+            }
+        }
+        *slot = least(costs);
+    }
+}
+
+/// Places the probe points in `search.sequence` order: the extremities where `assignment`
+/// puts them, every other point at the sample of least stress against all points placed
+/// before it.
+fn place_in_sequence(
+    model: &Model,
+    fit: Fit,
+    search: &StartSearch,
+    assignment: &[usize],
+    placed: &mut [usize],
+    costs: &mut [f64],
+) {
+    let n_ext = search.probe.len();
+    let mut done: Vec<usize> = Vec::with_capacity(placed.len());
+    for (&p, &a) in search.probe.iter().zip(assignment) {
+        placed[p] = a;
+        done.push(p);
+    }
+    let mut near: Vec<usize> = Vec::new();
+    for &i in search.sequence {
+        if done.contains(&i) {
+            continue;
+        }
+        near.clear();
+        near.extend_from_slice(&done[n_ext..]);
+        if search.n_anchors > 0 && near.len() > search.n_anchors {
+            near.select_nth_unstable_by(search.n_anchors, |&a, &b| {
+                fit.target[[i, a]].total_cmp(&fit.target[[i, b]])
+            });
+            near.truncate(search.n_anchors);
+        }
+        clear_costs(model, costs);
+        for &j in done[..n_ext].iter().chain(&near) {
+            let (delta, w) = (fit.target[[i, j]], fit.weight[[i, j]]);
+            for (c, &dv) in costs.iter_mut().zip(model.distance_row(placed[j])) {
+                *c += w * fit.cost.of(dv - delta);
+            }
+        }
+        placed[i] = least(costs);
+        done.push(i);
+    }
 }
 
 /// The `n_assignments` injective assignments of the probe's extremities to model samples
@@ -171,6 +364,7 @@ fn match_extremities<'a>(
         kept: Vec<(f64, Vec<usize>)>,
         assignment: Vec<usize>,
         used: Vec<bool>,
+        unary: Vec<Vec<f64>>,
     }
     impl Dfs<'_> {
         fn bound(&self) -> f64 {
@@ -195,7 +389,7 @@ fn match_extremities<'a>(
                     continue;
                 }
                 let v = self.model[k];
-                let mut c = cost;
+                let mut c = cost + self.unary[level][k];
                 for (l, &a) in self.assignment.iter().enumerate() {
                     let j = self.probe[l];
                     let r = self.d[[v, a]] - self.fit.target[[i, j]];
@@ -220,7 +414,57 @@ fn match_extremities<'a>(
         kept: Vec::new(),
         assignment: Vec::new(),
         used: vec![false; search.model.len()],
+        unary: search
+            .probe
+            .iter()
+            .map(|&i| {
+                search
+                    .model
+                    .iter()
+                    .map(|&v| search.histogram_weight * 0.5 * row_bound(model, fit, i, v))
+                    .collect()
+            })
+            .collect(),
     };
     dfs.go(0.0);
     dfs.kept
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh::SplitMix64;
+    use ndarray::Array2;
+
+    #[test]
+    fn the_distribution_cost_vanishes_at_a_points_own_place_only() {
+        // A bumpy grid with straight-line distances, and the whole of it as the probe.
+        let mesh = mesh::primitives::grid(6);
+        let mut rng = SplitMix64::new(5);
+        let p: Vec<[f64; 3]> = mesh
+            .positions()
+            .iter()
+            .map(|q| [q[0], q[1], 0.5 * rng.next_f64()])
+            .collect();
+        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
+            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
+        });
+        let model = Model::new(p.clone(), mesh.triangles().to_vec(), d.clone()).unwrap();
+        let weight = Array2::from_elem(d.dim(), 1.0);
+        let fit = Fit {
+            target: d.view(),
+            weight: weight.view(),
+            cost: Cost { p: 2.0, scale: 1.0 },
+        };
+        let corner = 0;
+        let centre = (0..p.len())
+            .min_by(|&a, &b| d.row(a).sum().total_cmp(&d.row(b).sum()))
+            .unwrap();
+        for i in 0..p.len() {
+            assert!(row_bound(&model, fit, i, i).abs() < 1e-12, "point {i}");
+        }
+        // A corner's distances are nothing like the centre's.
+        assert!(row_bound(&model, fit, corner, centre) > 1e-3);
+        assert!(row_bound(&model, fit, centre, corner) > 1e-3);
+    }
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use gmds::{GmdsParams, intrinsic_distance};
+use gmds::{GmdsParams, Placement, intrinsic_distance};
 use mesh::RigidMotion;
 
 fn shapes(n_poses: usize) -> Vec<datasets::SyntheticShape> {
@@ -45,9 +45,20 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
             n / 2,
         );
         let radius = model.model.diameter() / 300f64.sqrt();
-        // The default search, and the coarse level with jumps.
+        // The default search, the first one (placement from the extremities alone, no
+        // distribution cost), both placements, and the coarse level with jumps.
         for params in [
             params(40),
+            GmdsParams {
+                placement: Placement::Extremities,
+                histogram_weight: 0.0,
+                n_model_extremities: 12,
+                ..params(40)
+            },
+            GmdsParams {
+                placement: Placement::Both,
+                ..params(40)
+            },
             GmdsParams {
                 n_coarse: 20,
                 jumps: true,
@@ -57,8 +68,9 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
             let e = gmds::embed(probe.model.distances(), &model.model, &params).unwrap();
             assert!(
                 e.distortion < 0.2 * radius,
-                "{} (n_coarse {}, jumps {}): distortion {} against a sampling radius of about {radius}",
+                "{} ({} placement, n_coarse {}, jumps {}): distortion {} against a sampling radius of about {radius}",
                 shape.name,
+                params.placement.name(),
                 params.n_coarse,
                 params.jumps,
                 e.distortion

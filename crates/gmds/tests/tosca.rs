@@ -62,7 +62,7 @@ fn embeddings_find_the_true_correspondence_up_to_left_right_symmetry() {
         .copied()
         .fold(("", 0.0), |a, b| if b.1 > a.1 { b } else { a });
     // Issue 11's targets: a mean of at most 3% of the diameter and no class above 6% (measured
-    // on these pairs: 2.89% and michael's 4.94%). The benchmark scores three pairs a class.
+    // on these pairs: 2.13% and cat's 3.26%). The benchmark scores three pairs a class.
     assert!(
         mean <= MEAN_BOUND && worst.1 <= CLASS_BOUND,
         "mean error {mean:.2}% of the diameter, worst {} at {:.2}%: {errors:?}",

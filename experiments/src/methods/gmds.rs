@@ -67,6 +67,16 @@ struct Keys {
     /// Refinement rounds end with jumps to the best sample.
     #[serde(skip_serializing_if = "Option::is_none")]
     jumps: Option<bool>,
+    /// How starts place the probe's points: `"extremities"`, `"sequential"` or `"both"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    placement: Option<String>,
+    /// Placed points besides the extremities that sequential placement fits each point
+    /// against, its nearest (0: all).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_anchors: Option<usize>,
+    /// Weight of the distance-distribution bound in the assignment search (0: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    histogram_weight: Option<f64>,
     /// Most sweeps per refinement.
     #[serde(skip_serializing_if = "Option::is_none")]
     max_iterations: Option<usize>,
@@ -107,6 +117,12 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         Some(name) => gmds::Weighting::from_name(name)
             .ok_or_else(|| anyhow!("weighting = \"{name}\": expected \"sammon\" or \"uniform\""))?,
     };
+    let placement = match &keys.placement {
+        None => d.placement,
+        Some(name) => gmds::Placement::from_name(name).ok_or_else(|| {
+            anyhow!("placement = \"{name}\": expected \"extremities\", \"sequential\" or \"both\"")
+        })?,
+    };
     let params = gmds::GmdsParams {
         n_probe: keys.n_probe.unwrap_or(d.n_probe),
         interpolation,
@@ -119,6 +135,9 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         n_starts: keys.n_starts.unwrap_or(d.n_starts),
         n_coarse: keys.n_coarse.unwrap_or(d.n_coarse),
         jumps: keys.jumps.unwrap_or(d.jumps),
+        placement,
+        n_anchors: keys.n_anchors.unwrap_or(d.n_anchors),
+        histogram_weight: keys.histogram_weight.unwrap_or(d.histogram_weight),
         max_iterations: keys.max_iterations.unwrap_or(d.max_iterations),
         tolerance: keys.tolerance.unwrap_or(d.tolerance),
     };
@@ -249,18 +268,56 @@ fn shape_of(surface: SampledSurface) -> Result<GmdsShape> {
     })
 }
 
-/// The key of a pair's record. Records made before `n_coarse` and `jumps` existed were made
-/// without either, which their defaults (0 and false) still are: such parameters keep the
-/// older key, so those records stay valid; any other value adds both to it.
+/// The key of a pair's record: the parameters of the first search ("v1") as it printed them,
+/// then each parameter added since, where it differs from what that search did, so that the
+/// records made before a parameter existed stay valid. `n_coarse` and `jumps` were added
+/// together and are written together.
 fn compare_key(params: &gmds::GmdsParams) -> String {
-    let key = format!("gmds v1 {params:?}");
-    let added = format!(", n_coarse: {}, jumps: {}", params.n_coarse, params.jumps);
-    let key = key.replace(&added, "");
-    if params.n_coarse == 0 && !params.jumps {
-        key
-    } else {
-        format!("{key} n_coarse={} jumps={}", params.n_coarse, params.jumps)
+    #[derive(Debug)]
+    #[allow(dead_code)] // Read through Debug only.
+    struct GmdsParams {
+        n_probe: usize,
+        interpolation: gmds::Interpolation,
+        norm: f64,
+        weighting: gmds::Weighting,
+        cross_term: bool,
+        n_extremities: usize,
+        n_model_extremities: usize,
+        n_assignments: usize,
+        n_starts: usize,
+        max_iterations: usize,
+        tolerance: f64,
     }
+    let p = params;
+    let mut key = format!(
+        "gmds v1 {:?}",
+        GmdsParams {
+            n_probe: p.n_probe,
+            interpolation: p.interpolation,
+            norm: p.norm,
+            weighting: p.weighting,
+            cross_term: p.cross_term,
+            n_extremities: p.n_extremities,
+            n_model_extremities: p.n_model_extremities,
+            n_assignments: p.n_assignments,
+            n_starts: p.n_starts,
+            max_iterations: p.max_iterations,
+            tolerance: p.tolerance,
+        }
+    );
+    if p.n_coarse != 0 || p.jumps {
+        key += &format!(" n_coarse={} jumps={}", p.n_coarse, p.jumps);
+    }
+    if p.placement != gmds::Placement::Extremities {
+        key += &format!(" placement={}", p.placement.name());
+    }
+    if p.n_anchors != 0 {
+        key += &format!(" n_anchors={}", p.n_anchors);
+    }
+    if p.histogram_weight != 0.0 {
+        key += &format!(" histogram_weight={:?}", p.histogram_weight);
+    }
+    key
 }
 
 impl Method for Gmds {
@@ -290,6 +347,9 @@ impl Method for Gmds {
             n_starts: Some(p.n_starts),
             n_coarse: Some(p.n_coarse),
             jumps: Some(p.jumps),
+            placement: Some(p.placement.name().to_string()),
+            n_anchors: Some(p.n_anchors),
+            histogram_weight: Some(p.histogram_weight),
             max_iterations: Some(p.max_iterations),
             tolerance: Some(p.tolerance),
         })
@@ -359,8 +419,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn default_parameters_keep_the_key_of_records_made_before_the_coarse_level_and_jumps() {
-        let d = gmds::GmdsParams::default();
+    fn the_first_search_keeps_the_key_of_records_made_before_later_parameters() {
+        let d = gmds::GmdsParams {
+            n_model_extremities: 12,
+            placement: gmds::Placement::Extremities,
+            n_anchors: 0,
+            histogram_weight: 0.0,
+            ..gmds::GmdsParams::default()
+        };
         assert_eq!(
             compare_key(&d),
             "gmds v1 GmdsParams { n_probe: 100, interpolation: ThreePoint, norm: 2.0, \
@@ -371,5 +437,14 @@ mod tests {
         let coarse = compare_key(&gmds::GmdsParams { n_coarse: 20, ..d });
         assert!(jumps.ends_with("n_coarse=0 jumps=true"), "{jumps}");
         assert!(coarse.ends_with("n_coarse=20 jumps=false"), "{coarse}");
+        let placement = compare_key(&gmds::GmdsParams {
+            placement: gmds::Placement::Both,
+            histogram_weight: 1.0,
+            ..d
+        });
+        assert!(
+            placement.ends_with("} placement=both histogram_weight=1.0"),
+            "{placement}"
+        );
     }
 }
