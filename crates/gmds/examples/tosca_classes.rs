@@ -36,6 +36,15 @@ fn main() {
     let variants = [
         ("default", d),
         (
+            "first start search",
+            GmdsParams {
+                n_model_extremities: 12,
+                placement: gmds::Placement::Extremities,
+                histogram_weight: 0.0,
+                ..d
+            },
+        ),
+        (
             "no cross term",
             GmdsParams {
                 cross_term: false,

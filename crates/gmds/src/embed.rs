@@ -57,7 +57,7 @@ pub struct GmdsParams {
     pub n_model_extremities: usize,
     /// Assignments of extremities kept by the search and scored on every point.
     pub n_assignments: usize,
-    /// Starts refined (the best scored), per direction.
+    /// Starts refined (the best scored), per direction (of each placement with "both").
     pub n_starts: usize,
     /// Probe points of the coarse level (0: none). With a coarse level, every assignment's
     /// placement of these points (the coarsest in farthest-point order from the most eccentric
@@ -899,17 +899,9 @@ mod tests {
     /// A bumpy surface over a grid with its straight-line distances (any metric will do for
     /// derivatives), and a probe of perturbed distances.
     fn instance(seed: u64) -> (Model, Array2<f64>) {
-        let mesh = mesh::primitives::grid(7);
         let mut rng = SplitMix64::new(seed);
-        let p: Vec<[f64; 3]> = mesh
-            .positions()
-            .iter()
-            .map(|q| [q[0], q[1], 0.5 * rng.next_f64()])
-            .collect();
-        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
-            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
-        });
-        let model = Model::new(p, mesh.triangles().to_vec(), d.clone()).unwrap();
+        let model = crate::model::bumpy_grid(7, &mut rng);
+        let d = model.distances();
         let n = 12;
         let mut target = Array2::zeros((n, n));
         for i in 0..n {

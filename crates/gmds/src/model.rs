@@ -385,6 +385,22 @@ fn neighbours(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
     out
 }
 
+/// A test surface: an `n × n` grid with random heights, its straight-line distances as the
+/// geodesic matrix (any metric will do for the solver's derivatives).
+#[cfg(test)]
+pub(crate) fn bumpy_grid(n: usize, rng: &mut mesh::SplitMix64) -> Model {
+    let mesh = mesh::primitives::grid(n);
+    let p: Vec<[f64; 3]> = mesh
+        .positions()
+        .iter()
+        .map(|q| [q[0], q[1], 0.5 * rng.next_f64()])
+        .collect();
+    let d = ndarray::Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
+        mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
+    });
+    Model::new(p, mesh.triangles().to_vec(), d).unwrap()
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

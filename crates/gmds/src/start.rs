@@ -245,6 +245,15 @@ fn clear_costs(model: &Model, costs: &mut [f64]) {
     }
 }
 
+/// Adds to each sample's cost the stress of the pair (i, j) if probe point i were there and j
+/// at sample `at`.
+fn add_pair_costs(model: &Model, fit: Fit, i: usize, j: usize, at: usize, costs: &mut [f64]) {
+    let (delta, w) = (fit.target[[i, j]], fit.weight[[i, j]]);
+    for (c, &dv) in costs.iter_mut().zip(model.distance_row(at)) {
+        *c += w * fit.cost.of(dv - delta);
+    }
+}
+
 /// The sample of least cost.
 fn least(costs: &[f64]) -> usize {
     (0..costs.len())
@@ -289,7 +298,6 @@ fn place_by_extremities(
     placed: &mut [usize],
     costs: &mut [f64],
 ) {
-    let d = model.distances();
     for (i, slot) in placed.iter_mut().enumerate() {
         if let Some(k) = search.probe.iter().position(|&p| p == i) {
             *slot = assignment[k];
@@ -297,10 +305,7 @@ fn place_by_extremities(
         }
         clear_costs(model, costs);
         for (&p, &a) in search.probe.iter().zip(assignment) {
-            let (delta, w) = (fit.target[[i, p]], fit.weight[[i, p]]);
-            for (c, &dv) in costs.iter_mut().zip(d.row(a)) {
-                *c += w * fit.cost.of(dv - delta);
-            }
+            add_pair_costs(model, fit, i, p, a, costs);
         }
         *slot = least(costs);
     }
@@ -338,10 +343,7 @@ fn place_in_sequence(
         }
         clear_costs(model, costs);
         for &j in done[..n_ext].iter().chain(&near) {
-            let (delta, w) = (fit.target[[i, j]], fit.weight[[i, j]]);
-            for (c, &dv) in costs.iter_mut().zip(model.distance_row(placed[j])) {
-                *c += w * fit.cost.of(dv - delta);
-            }
+            add_pair_costs(model, fit, i, j, placed[j], costs);
         }
         placed[i] = least(costs);
         done.push(i);
@@ -439,28 +441,19 @@ mod tests {
     #[test]
     fn the_distribution_cost_vanishes_at_a_points_own_place_only() {
         // A bumpy grid with straight-line distances, and the whole of it as the probe.
-        let mesh = mesh::primitives::grid(6);
-        let mut rng = SplitMix64::new(5);
-        let p: Vec<[f64; 3]> = mesh
-            .positions()
-            .iter()
-            .map(|q| [q[0], q[1], 0.5 * rng.next_f64()])
-            .collect();
-        let d = Array2::from_shape_fn((p.len(), p.len()), |(i, j)| {
-            mesh::vec3::norm(mesh::vec3::sub(p[i], p[j]))
-        });
-        let model = Model::new(p.clone(), mesh.triangles().to_vec(), d.clone()).unwrap();
+        let model = crate::model::bumpy_grid(6, &mut SplitMix64::new(5));
+        let d = model.distances();
         let weight = Array2::from_elem(d.dim(), 1.0);
         let fit = Fit {
-            target: d.view(),
+            target: d,
             weight: weight.view(),
             cost: Cost { p: 2.0, scale: 1.0 },
         };
         let corner = 0;
-        let centre = (0..p.len())
+        let centre = (0..d.nrows())
             .min_by(|&a, &b| d.row(a).sum().total_cmp(&d.row(b).sum()))
             .unwrap();
-        for i in 0..p.len() {
+        for i in 0..d.nrows() {
             assert!(row_bound(&model, fit, i, i).abs() < 1e-12, "point {i}");
         }
         // A corner's distances are nothing like the centre's.
