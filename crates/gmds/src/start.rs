@@ -7,7 +7,7 @@
 //! by a depth-first search that keeps the `n_assignments` assignments of least cost (branches
 //! whose partial cost exceeds the worst kept are cut). The cost is the stress among the
 //! extremities plus, weighted by `histogram_weight`, each extremity's distribution cost
-//! ([`row_bound`]: its sorted distances to all probe points against the quantiles of its
+//! ([`distribution_cost`]: its sorted distances to all probe points against the quantiles of its
 //! image's distances to all model samples). The stress among six points ties the permutations
 //! of four legs; the distributions tell a leg's tip from a tail's or a nose's.
 //!
@@ -133,7 +133,7 @@ pub(crate) struct StartSearch<'a> {
     pub(crate) n_assignments: usize,
     /// Placements returned.
     pub(crate) n_starts: usize,
-    /// Weight of each assigned extremity's distribution cost ([`row_bound`], halved: a
+    /// Weight of each assigned extremity's distribution cost ([`distribution_cost`], halved: a
     /// point's row counts each pair once of the two times the stress does) in the search's
     /// cost (0: the stress among the extremities alone).
     pub(crate) histogram_weight: f64,
@@ -151,12 +151,12 @@ pub(crate) struct StartSearch<'a> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Placement {
     /// Each point at the sample whose distances to the assigned extremities best match its
-    /// own.
-    #[default]
+    /// own (the first search's rule).
     Extremities,
     /// One by one in farthest-point order, each at the sample of least stress against all
     /// placed before it: near points decide how a limb is turned, which distances to the
     /// far extremities barely tell.
+    #[default]
     Sequential,
     /// Both: `n_starts` of each.
     Both,
@@ -267,7 +267,7 @@ fn least(costs: &[f64]) -> usize {
 /// least if the other points' images were spread over the model as its samples are, which
 /// the images of farthest-point samples under a near-isometry nearly are; tips of legs, tails
 /// and heads differ in it where the few distances among extremities do not.
-pub(crate) fn row_bound(model: &Model, fit: Fit, i: usize, v: usize) -> f64 {
+pub(crate) fn distribution_cost(model: &Model, fit: Fit, i: usize, v: usize) -> f64 {
     let mut own: Vec<(f64, f64)> = (0..fit.target.nrows())
         .filter(|&j| j != i)
         .map(|j| (fit.target[[i, j]], fit.weight[[i, j]]))
@@ -423,7 +423,7 @@ fn match_extremities<'a>(
                 search
                     .model
                     .iter()
-                    .map(|&v| search.histogram_weight * 0.5 * row_bound(model, fit, i, v))
+                    .map(|&v| search.histogram_weight * 0.5 * distribution_cost(model, fit, i, v))
                     .collect()
             })
             .collect(),
@@ -454,10 +454,13 @@ mod tests {
             .min_by(|&a, &b| d.row(a).sum().total_cmp(&d.row(b).sum()))
             .unwrap();
         for i in 0..d.nrows() {
-            assert!(row_bound(&model, fit, i, i).abs() < 1e-12, "point {i}");
+            assert!(
+                distribution_cost(&model, fit, i, i).abs() < 1e-12,
+                "point {i}"
+            );
         }
         // A corner's distances are nothing like the centre's.
-        assert!(row_bound(&model, fit, corner, centre) > 1e-3);
-        assert!(row_bound(&model, fit, centre, corner) > 1e-3);
+        assert!(distribution_cost(&model, fit, corner, centre) > 1e-3);
+        assert!(distribution_cost(&model, fit, centre, corner) > 1e-3);
     }
 }
