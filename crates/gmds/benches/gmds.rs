@@ -114,10 +114,14 @@ fn main() {
             let t = Instant::now();
             single.install(|| intrinsic_distance(&x.model, &y.model, &params).unwrap());
             class_pair.push(t.elapsed().as_secs_f64() * 1e3);
-            let (plain, mirrored_error) = (
-                common::mean_error(y, &e, &probe),
-                common::mean_error(y, &e, &mirror),
+            // Each point's error against the truth and against its mirror image (fast marching
+            // from every true image: computed once, for the score and the diagnosis).
+            let (pe, me) = (
+                common::point_errors(y, &e, &probe),
+                common::point_errors(y, &e, &mirror),
             );
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            let (plain, mirrored_error) = (mean(&pe), mean(&me));
             let error = plain.min(mirrored_error);
             errors.push(100.0 * error);
             if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
@@ -131,22 +135,17 @@ fn main() {
                     converged: true,
                     start: 0,
                 };
-                let (pe, me) = (
-                    common::point_errors(y, &e, &probe),
-                    common::point_errors(y, &e, &mirror),
-                );
                 println!(
                     "  per point the better of plain and mirrored: {:.2}%",
                     100.0 * pe.iter().zip(&me).map(|(a, b)| a.min(*b)).sum::<f64>()
                         / pe.len() as f64
                 );
-                let off: Vec<String> =
-                    common::point_errors(y, &e, if mirrored { &mirror } else { &probe })
-                        .iter()
-                        .enumerate()
-                        .filter(|&(_, &err)| err > 0.1)
-                        .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
-                        .collect();
+                let off: Vec<String> = if mirrored { &me } else { &pe }
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &err)| err > 0.1)
+                    .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
+                    .collect();
                 println!(
                     "  off by over 10% (probe point: error %): {}",
                     off.join(" ")

@@ -281,7 +281,12 @@ pub fn embed(
         .min(model_extremities.len());
     let probe_extremities = &swappable[..n_matched];
     let with_coarse = params.n_coarse > 0;
-    let sequence = farthest_order(n, n, probe_extremities[0], |a, b| target[[a, b]], |_| true);
+    // The order of sequential placement (not needed by placement from the extremities).
+    let sequence = if params.placement == Placement::Extremities {
+        Vec::new()
+    } else {
+        farthest_order(n, n, probe_extremities[0], |a, b| target[[a, b]], |_| true)
+    };
     let candidates = starts(
         model,
         fit,
@@ -1003,36 +1008,21 @@ mod tests {
 
     #[test]
     fn parameters_out_of_range_are_named() {
-        let bad = GmdsParams {
-            n_starts: 0,
-            ..GmdsParams::default()
-        };
-        let message = bad.check().unwrap_err().to_string();
-        assert!(message.contains("n_starts = 0"), "{message}");
-        let bad = GmdsParams {
-            norm: 1.0,
-            ..GmdsParams::default()
-        };
-        assert!(bad.check().unwrap_err().to_string().contains("norm = 1"));
-        let bad = GmdsParams {
-            n_coarse: 8,
-            ..GmdsParams::default()
-        };
-        assert!(
-            bad.check()
-                .unwrap_err()
-                .to_string()
-                .contains("n_coarse = 8")
-        );
-        let bad = GmdsParams {
-            histogram_weight: -1.0,
-            ..GmdsParams::default()
-        };
-        assert!(
-            bad.check()
-                .unwrap_err()
-                .to_string()
-                .contains("histogram_weight = -1")
-        );
+        let d = GmdsParams::default();
+        for (bad, named) in [
+            (GmdsParams { n_starts: 0, ..d }, "n_starts = 0"),
+            (GmdsParams { norm: 1.0, ..d }, "norm = 1"),
+            (GmdsParams { n_coarse: 8, ..d }, "n_coarse = 8"),
+            (
+                GmdsParams {
+                    histogram_weight: -1.0,
+                    ..d
+                },
+                "histogram_weight = -1",
+            ),
+        ] {
+            let message = bad.check().unwrap_err().to_string();
+            assert!(message.contains(named), "{message}");
+        }
     }
 }

@@ -261,29 +261,41 @@ fn least(costs: &[f64]) -> usize {
         .expect("samples")
 }
 
-/// The distribution cost of probe point i at sample v: its distances to the other probe
-/// points, sorted, against the same quantiles of v's distances to all samples (the least-cost
-/// pairing of the two distributions). It is what point i's share of the stress would be at
-/// least if the other points' images were spread over the model as its samples are, which
-/// the images of farthest-point samples under a near-isometry nearly are; tips of legs, tails
-/// and heads differ in it where the few distances among extremities do not.
-pub(crate) fn distribution_cost(model: &Model, fit: Fit, i: usize, v: usize) -> f64 {
+/// Probe point i's distances to the other probe points with their weights, sorted: one side of
+/// [`distribution_cost`].
+fn sorted_probe_row(fit: Fit, i: usize) -> Vec<(f64, f64)> {
     let mut own: Vec<(f64, f64)> = (0..fit.target.nrows())
         .filter(|&j| j != i)
         .map(|j| (fit.target[[i, j]], fit.weight[[i, j]]))
         .collect();
     own.sort_by(|a, b| a.0.total_cmp(&b.0));
+    own
+}
+
+/// Sample v's distances to the other samples in a triangle, sorted: the other side.
+fn sorted_model_row(model: &Model, v: usize) -> Vec<f64> {
     let mut row: Vec<f64> = (0..model.n_vertices())
         .filter(|&u| u != v && model.is_in_triangle(u))
         .map(|u| model.distances()[[v, u]])
         .collect();
     row.sort_by(f64::total_cmp);
+    row
+}
+
+/// The distribution cost of a probe point at a sample, from their sorted rows: the point's
+/// distances to the other probe points against the same quantiles of the sample's distances to
+/// all samples (the least-cost pairing of the two distributions). It is what the point's share
+/// of the stress would be at least if the other points' images were spread over the model as
+/// its samples are, which the images of farthest-point samples under a near-isometry nearly
+/// are; tips of legs, tails and heads differ in it where the few distances among extremities
+/// do not.
+fn distribution_cost(cost: Cost, own: &[(f64, f64)], row: &[f64]) -> f64 {
     let k = own.len() as f64;
     own.iter()
         .enumerate()
         .map(|(q, &(delta, w))| {
             let at = ((q as f64 + 0.5) / k * row.len() as f64) as usize;
-            w * fit.cost.of(row[at.min(row.len() - 1)] - delta)
+            w * cost.of(row[at.min(row.len() - 1)] - delta)
         })
         .sum()
 }
@@ -416,20 +428,33 @@ fn match_extremities<'a>(
         kept: Vec::new(),
         assignment: Vec::new(),
         used: vec![false; search.model.len()],
-        unary: search
-            .probe
-            .iter()
-            .map(|&i| {
-                search
-                    .model
-                    .iter()
-                    .map(|&v| search.histogram_weight * 0.5 * distribution_cost(model, fit, i, v))
-                    .collect()
-            })
-            .collect(),
+        unary: unary_costs(model, fit, search),
     };
     dfs.go(0.0);
     dfs.kept
+}
+
+/// Each probe extremity's weighted distribution cost at each model extremity (`[level][k]`),
+/// every row sorted once; zero without the cost.
+fn unary_costs(model: &Model, fit: Fit, search: &StartSearch) -> Vec<Vec<f64>> {
+    if search.histogram_weight == 0.0 {
+        return vec![vec![0.0; search.model.len()]; search.probe.len()];
+    }
+    let rows: Vec<Vec<f64>> = search
+        .model
+        .iter()
+        .map(|&v| sorted_model_row(model, v))
+        .collect();
+    search
+        .probe
+        .iter()
+        .map(|&i| {
+            let own = sorted_probe_row(fit, i);
+            rows.iter()
+                .map(|row| search.histogram_weight * 0.5 * distribution_cost(fit.cost, &own, row))
+                .collect()
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -453,14 +478,18 @@ mod tests {
         let centre = (0..d.nrows())
             .min_by(|&a, &b| d.row(a).sum().total_cmp(&d.row(b).sum()))
             .unwrap();
+        let at = |i: usize, v: usize| {
+            distribution_cost(
+                fit.cost,
+                &sorted_probe_row(fit, i),
+                &sorted_model_row(&model, v),
+            )
+        };
         for i in 0..d.nrows() {
-            assert!(
-                distribution_cost(&model, fit, i, i).abs() < 1e-12,
-                "point {i}"
-            );
+            assert!(at(i, i).abs() < 1e-12, "point {i}");
         }
         // A corner's distances are nothing like the centre's.
-        assert!(distribution_cost(&model, fit, corner, centre) > 1e-3);
-        assert!(distribution_cost(&model, fit, centre, corner) > 1e-3);
+        assert!(at(corner, centre) > 1e-3);
+        assert!(at(centre, corner) > 1e-3);
     }
 }
