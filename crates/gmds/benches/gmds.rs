@@ -7,10 +7,12 @@
 //! class. `GMDS_BENCH_DIAG=1` also refines each embedding from the true correspondence and
 //! prints both stresses (whether the search or the criterion misses the true map) and the
 //! refined map's error (how far the stress minimum drifts from it). `GMDS_WEIGHTING=uniform`,
-//! `GMDS_EXTREMITIES`, `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_STARTS`,
-//! `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1) and `GMDS_TOLERANCE` override the defaults (the
+//! `GMDS_EXTREMITIES`, `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_SEARCHED`,
+//! `GMDS_PREFIX`, `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1), `GMDS_PLACEMENT`,
+//! `GMDS_HISTOGRAM`, `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the defaults (the
 //! comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table
-//! alone.
+//! alone; `GMDS_BENCH_EXACT=1` (with the diagnosis) also prints both embeddings' stress with
+//! fast marching on the full surface in place of the interpolated distances.
 #![allow(clippy::print_stdout, missing_docs)]
 
 #[path = "../tests/common/mod.rs"]
@@ -67,6 +69,8 @@ fn main() {
     params.n_model_extremities =
         env("GMDS_MODEL_EXTREMITIES").unwrap_or(params.n_model_extremities);
     params.n_assignments = env("GMDS_ASSIGNMENTS").unwrap_or(params.n_assignments);
+    params.n_searched = env("GMDS_SEARCHED").unwrap_or(params.n_searched);
+    params.n_prefix = env("GMDS_PREFIX").unwrap_or(params.n_prefix);
     params.n_starts = env("GMDS_STARTS").unwrap_or(params.n_starts);
     params.n_coarse = env("GMDS_COARSE").unwrap_or(params.n_coarse);
     params.jumps = env::<u8>("GMDS_JUMPS").map_or(params.jumps, |j| j != 0);
@@ -182,6 +186,16 @@ fn main() {
                 );
                 let from_truth =
                     gmds::embed_from(x.model.distances(), &y.model, &params, &truth).unwrap();
+                if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
+                    let dx = x.model.distances();
+                    let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+                    let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+                    println!(
+                        "  stress on the full surface (Sammon): found {:.5e}, from truth {:.5e}",
+                        exact_stress(y, &e, block),
+                        exact_stress(y, &from_truth, block)
+                    );
+                }
                 println!(
                     "  {} -> {}: error {:.2}% stress {:.5e} distortion {:.4} (start {}, {} sweeps, converged {}); from truth: stress {:.5e} distortion {:.4}, error {:.2}%",
                     x.name,
@@ -227,6 +241,51 @@ fn main() {
         );
     }
     interpolation_errors(&data);
+}
+
+/// The Sammon-weighted stress of an embedding with the model's interpolated distances replaced
+/// by fast marching on its full surface, between the mesh vertices nearest the embedded points
+/// (`GMDS_BENCH_EXACT=1`): whether the criterion or its interpolation prefers a wrong map.
+fn exact_stress(
+    y: &common::Prepared,
+    e: &gmds::Embedding,
+    target: ndarray::ArrayView2<f64>,
+) -> f64 {
+    use geodesic::{DistanceSolver, FastMarching, Stop};
+    let mesh = &y.mesh;
+    let vertices: Vec<usize> = e
+        .points
+        .iter()
+        .map(|p| {
+            let corners = y.model.triangles()[p.triangle as usize];
+            let mut at = [0.0; 3];
+            for (c, b) in corners.iter().zip(p.barycentric) {
+                let q = mesh.position(y.samples[*c as usize]);
+                for k in 0..3 {
+                    at[k] += b * q[k];
+                }
+            }
+            (0..mesh.n_vertices())
+                .min_by(|&a, &b| {
+                    let d = |v: usize| mesh::vec3::norm(mesh::vec3::sub(mesh.position(v), at));
+                    d(a).total_cmp(&d(b))
+                })
+                .expect("vertices")
+        })
+        .collect();
+    let solver = FastMarching::new(mesh);
+    let scale = target.iter().copied().fold(0.0, f64::max);
+    let mut stress = 0.0;
+    for i in 0..vertices.len() - 1 {
+        let field = solver.distances(&[vertices[i]], &Stop::at_targets(&vertices[i + 1..]));
+        for j in i + 1..vertices.len() {
+            let delta = target[[i, j]];
+            if delta > 0.0 {
+                stress += scale / delta * (field[vertices[j]] - delta).powi(2);
+            }
+        }
+    }
+    stress
 }
 
 /// The interpolation error against fast marching from the interior point: on a coarse surface

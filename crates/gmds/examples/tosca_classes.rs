@@ -1,5 +1,8 @@
 //! Within- and between-class GMDS distances on two poses of every TOSCA class, for the default
-//! parameters and a few variants (the same 18 shapes as `tests/tosca.rs`).
+//! parameters and a few variants (the same 18 shapes as `tests/tosca.rs`). Each class also
+//! shows the distance of its true correspondence, refined by GMDS from it (both directions,
+//! without the cross term, so at most the distance with it): where that is above the nearest
+//! other class, no search separates the class under this criterion without a wrong map.
 //!
 //! `cargo run --release -p gmds --example tosca_classes` (needs `$TISIM_DATA_DIR`, else
 //! `../shared/data`).
@@ -41,9 +44,11 @@ fn main() {
                 n_model_extremities: 12,
                 placement: gmds::Placement::Extremities,
                 histogram_weight: 0.0,
+                n_searched: 0,
                 ..d
             },
         ),
+        ("second start search", GmdsParams { n_searched: 0, ..d }),
         (
             "no cross term",
             GmdsParams {
@@ -64,6 +69,10 @@ fn main() {
         let m = common::distance_matrix(&shapes, &params);
         println!("{label}:");
         let mut separated = 0;
+        let true_maps: Vec<f64> = (0..POSES.len())
+            .into_par_iter()
+            .map(|k| true_map_distance(&shapes[2 * k], &shapes[2 * k + 1], &params))
+            .collect();
         for k in 0..POSES.len() {
             let within = m[2 * k][2 * k + 1];
             let (nearest, between) = (0..n)
@@ -72,12 +81,25 @@ fn main() {
                 .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
             separated += usize::from(within < between);
             println!(
-                "  {:>9}: within {within:7.3}, nearest other class {between:7.3} ({}), ratio {:.2}",
+                "  {:>9}: within {within:7.3} (true map {:7.3}), nearest other class {between:7.3} ({}), ratio {:.2}",
                 POSES[k].0,
+                true_maps[k],
                 names[nearest],
                 within / between
             );
         }
         println!("  {separated} of {} classes separated", POSES.len());
     }
+}
+
+/// `½ max{dis φ, dis ψ}` of the true correspondence between two poses of a class, each
+/// direction refined by GMDS from it.
+fn true_map_distance(x: &common::Prepared, y: &common::Prepared, params: &GmdsParams) -> f64 {
+    let refined = |from: &common::Prepared, to: &common::Prepared| {
+        let truth = common::truth_points(to, &common::probe_file_vertices(from, params.n_probe));
+        gmds::embed_from(from.model.distances(), &to.model, params, &truth)
+            .expect("an embedding")
+            .distortion
+    };
+    0.5 * refined(x, y).max(refined(y, x))
 }

@@ -55,8 +55,15 @@ pub struct GmdsParams {
     pub n_extremities: usize,
     /// Model extremities they may go to.
     pub n_model_extremities: usize,
-    /// Assignments of extremities kept by the search and scored on every point.
+    /// Assignments of extremities placed in full and scored by the stress of every point.
     pub n_assignments: usize,
+    /// Assignments the search keeps (0: `n_assignments`). Beyond `n_assignments`, each one's
+    /// first `n_prefix` probe points are placed in sequence, and the `n_assignments` of least
+    /// stress among those points are placed in full.
+    pub n_searched: usize,
+    /// Probe points (the extremities and the next in farthest-point order) that rank the
+    /// searched assignments.
+    pub n_prefix: usize,
     /// Starts refined (the best scored), per direction (of each placement with "both").
     pub n_starts: usize,
     /// Probe points of the coarse level (0: none). With a coarse level, every assignment's
@@ -93,8 +100,13 @@ impl Default for GmdsParams {
     /// (the true image of dog1's was the 14th). The search's cost adds each extremity's
     /// distance-distribution bound at weight 1, the bound as it is: without it the
     /// stress among six extremities ties the four legs' permutations, and the true assignment
-    /// of dog1 → dog2 was not among the 32 kept. 32 assignments keep each one's mirror image
-    /// and the near-ties between limbs; four of them are refined, which keeps a direction
+    /// of dog1 → dog2 was not among the 32 kept. The search keeps 128, ranked by their first
+    /// 15 points placed in sequence (the six tips and nine more: a few near each tip), and the
+    /// best 32 are placed in full: with the search's cost alone choosing the 32, dog1 → dog2
+    /// ended in a wrong basin (bench: mean error 3.15% against 3.06%, the dogs 4.49% against
+    /// 3.71%; 512 searched gave 3.05%, 16 placed in full 3.26%).
+    /// 32 placed in full keep each one's mirror image and the near-ties between limbs; four of
+    /// them are refined, which keeps a direction
     /// under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`). Sequential
     /// placement against all placed points: near points decide how a limb is turned. No
     /// coarse level and no jumps: on 26 TOSCA pose pairs the coarse level ranked starts worse
@@ -110,6 +122,8 @@ impl Default for GmdsParams {
             n_extremities: 6,
             n_model_extremities: 16,
             n_assignments: 32,
+            n_searched: 128,
+            n_prefix: 15,
             n_starts: 4,
             n_coarse: 0,
             jumps: false,
@@ -154,6 +168,16 @@ impl GmdsParams {
         }
         if self.n_assignments == 0 {
             return bad("n_assignments", "0".into(), "at least 1");
+        }
+        if self.n_searched != 0 && self.n_searched < self.n_assignments {
+            return bad(
+                "n_searched",
+                self.n_searched.to_string(),
+                "0 or at least n_assignments",
+            );
+        }
+        if self.n_prefix <= self.n_extremities {
+            return bad("n_prefix", self.n_prefix.to_string(), "above n_extremities");
         }
         if self.n_starts == 0 || self.n_starts > self.n_assignments {
             return bad(
@@ -281,8 +305,9 @@ pub fn embed(
         .min(model_extremities.len());
     let probe_extremities = &swappable[..n_matched];
     let with_coarse = params.n_coarse > 0;
-    // The order of sequential placement (not needed by placement from the extremities).
-    let sequence = if params.placement == Placement::Extremities {
+    // The order of sequential placement (not needed by placement from the extremities alone).
+    let ranked = params.n_searched > params.n_assignments;
+    let sequence = if params.placement == Placement::Extremities && !ranked {
         Vec::new()
     } else {
         farthest_order(n, n, probe_extremities[0], |a, b| target[[a, b]], |_| true)
@@ -293,11 +318,13 @@ pub fn embed(
         &StartSearch {
             probe: probe_extremities,
             model: &model_extremities,
-            n_assignments: params.n_assignments,
+            n_assignments: params.n_searched.max(params.n_assignments),
             placement: params.placement,
             n_anchors: params.n_anchors,
             histogram_weight: params.histogram_weight,
             sequence: &sequence,
+            n_placed: params.n_assignments,
+            n_prefix: params.n_prefix,
             n_starts: if with_coarse {
                 params.n_assignments
             } else {
@@ -1013,6 +1040,14 @@ mod tests {
             (GmdsParams { n_starts: 0, ..d }, "n_starts = 0"),
             (GmdsParams { norm: 1.0, ..d }, "norm = 1"),
             (GmdsParams { n_coarse: 8, ..d }, "n_coarse = 8"),
+            (
+                GmdsParams {
+                    n_searched: 16,
+                    ..d
+                },
+                "n_searched = 16",
+            ),
+            (GmdsParams { n_prefix: 6, ..d }, "n_prefix = 6"),
             (
                 GmdsParams {
                     histogram_weight: -1.0,

@@ -4,18 +4,22 @@
 //! The first farthest-point samples of a surface are its extremities (tips of limbs, tail,
 //! head), in any pose. The probe's first `n_extremities` (farthest-point order from its point
 //! of largest eccentricity) are assigned injectively to the model's first `n_model_extremities`
-//! by a depth-first search that keeps the `n_assignments` assignments of least cost (branches
+//! by a depth-first search that keeps the `n_searched` assignments of least cost (branches
 //! whose partial cost exceeds the worst kept are cut). The cost is the stress among the
 //! extremities plus, weighted by `histogram_weight`, each extremity's distribution cost
 //! ([`distribution_cost`]: its sorted distances to all probe points against the quantiles of its
 //! image's distances to all model samples). The stress among six points ties the permutations
 //! of four legs; the distributions tell a leg's tip from a tail's or a nose's.
 //!
-//! Each kept assignment then places the other probe points, by [`Placement`]: each at the
-//! model sample whose distances to the assigned extremities best match the point's own
-//! (geodesic "coordinates" in the extremities), or one by one in farthest-point order, each at
-//! the sample of least stress against all placed before it (near points decide how a limb is
-//! turned, which distances to far tips barely tell). Placements are scored by the stress of all
+//! If the search keeps more than `n_assignments`, each kept assignment's first `n_prefix` probe
+//! points are placed in sequence (below), and the `n_assignments` of least stress among those
+//! points go on. With the search's cost alone choosing the 32, dog1 → dog2 ended in a wrong
+//! basin; a few points near the tips already tell how each limb is turned, and placing 15
+//! points costs about 2% of placing 100 (the cost grows with the square of the points placed). Each assignment that goes on places the other probe points, by
+//! [`Placement`]: each at the model sample whose distances to the assigned extremities best
+//! match the point's own (geodesic "coordinates" in the extremities), or one by one in
+//! farthest-point order, each at the sample of least stress against all placed before it (near
+//! points decide how a limb is turned, which distances to far tips barely tell). Placements are scored by the stress of all
 //! points: this ranks starts by the whole shape, not by a handful of long distances between
 //! extremities, which near-isometric poses distort as much as a wrong limb does. Mirror-image
 //! assignments score alike and are both kept.
@@ -129,10 +133,15 @@ pub(crate) struct StartSearch<'a> {
     pub(crate) probe: &'a [usize],
     /// The model's extremities.
     pub(crate) model: &'a [usize],
-    /// Assignments kept.
+    /// Assignments the search keeps.
     pub(crate) n_assignments: usize,
     /// Placements returned.
     pub(crate) n_starts: usize,
+    /// Assignments placed in full: if the search keeps more, the best by the stress of their
+    /// first `n_prefix` points placed in sequence.
+    pub(crate) n_placed: usize,
+    /// Probe points placed in sequence to rank the kept assignments.
+    pub(crate) n_prefix: usize,
     /// Weight of each assigned extremity's distribution cost ([`distribution_cost`], halved: a
     /// point's row counts each pair once of the two times the stress does) in the search's
     /// cost (0: the stress among the extremities alone).
@@ -188,9 +197,32 @@ pub(crate) fn starts<'a>(
     fit: Fit<'a>,
     search: &StartSearch<'a>,
 ) -> Vec<(f64, Vec<usize>)> {
-    let assignments = match_extremities(model, fit, search);
+    let mut assignments = match_extremities(model, fit, search);
     let n = fit.target.nrows();
     let mut costs = vec![0.0; model.n_vertices()];
+    if assignments.len() > search.n_placed {
+        // Ranked by their first points placed in sequence: a handful of points per limb tell
+        // how it is turned, at a small share of a full placement's cost.
+        let mut placed = vec![0usize; n];
+        let mut ranked: Vec<(f64, Vec<usize>)> = assignments
+            .into_iter()
+            .map(|(_, assignment)| {
+                let prefix = place_sequence_prefix(
+                    model,
+                    fit,
+                    search,
+                    &assignment,
+                    &mut placed,
+                    &mut costs,
+                    search.n_prefix,
+                );
+                (subset_stress(model, fit, &placed, &prefix), assignment)
+            })
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        ranked.truncate(search.n_placed);
+        assignments = ranked;
+    }
     let mut kinds: Vec<PlaceRule> = Vec::new();
     if search.placement != Placement::Sequential {
         kinds.push(place_by_extremities);
@@ -223,15 +255,8 @@ type PlaceRule = fn(&Model, Fit, &StartSearch, &[usize], &mut [usize], &mut [f64
 
 /// The stress of probe points placed on samples (exact distances, no interpolation).
 fn sample_stress(model: &Model, fit: Fit, placed: &[usize]) -> f64 {
-    let d = model.distances();
-    let mut stress = 0.0;
-    for i in 0..placed.len() {
-        for j in i + 1..placed.len() {
-            let r = d[[placed[i], placed[j]]] - fit.target[[i, j]];
-            stress += fit.weight[[i, j]] * fit.cost.of(r);
-        }
-    }
-    stress
+    let all: Vec<usize> = (0..placed.len()).collect();
+    subset_stress(model, fit, placed, &all)
 }
 
 /// Sets `costs` to zero at samples in a triangle and to infinity elsewhere.
@@ -334,6 +359,34 @@ fn place_in_sequence(
     placed: &mut [usize],
     costs: &mut [f64],
 ) {
+    place_sequence_prefix(model, fit, search, assignment, placed, costs, usize::MAX);
+}
+
+/// The stress among the probe points `which` placed on samples (exact distances).
+fn subset_stress(model: &Model, fit: Fit, placed: &[usize], which: &[usize]) -> f64 {
+    let d = model.distances();
+    let mut stress = 0.0;
+    for (a, &i) in which.iter().enumerate() {
+        for &j in &which[a + 1..] {
+            let r = d[[placed[i], placed[j]]] - fit.target[[i, j]];
+            stress += fit.weight[[i, j]] * fit.cost.of(r);
+        }
+    }
+    stress
+}
+
+/// [`place_in_sequence`] of the first `count` points (the extremities first), returned in
+/// the order placed; the other entries of `placed` are left as they were.
+#[allow(clippy::too_many_arguments)] // A PlaceRule's arguments and the count.
+fn place_sequence_prefix(
+    model: &Model,
+    fit: Fit,
+    search: &StartSearch,
+    assignment: &[usize],
+    placed: &mut [usize],
+    costs: &mut [f64],
+    limit: usize,
+) -> Vec<usize> {
     let n_ext = search.probe.len();
     let mut done: Vec<usize> = Vec::with_capacity(placed.len());
     for (&p, &a) in search.probe.iter().zip(assignment) {
@@ -342,6 +395,9 @@ fn place_in_sequence(
     }
     let mut near: Vec<usize> = Vec::new();
     for &i in search.sequence {
+        if done.len() >= limit {
+            break;
+        }
         if done.contains(&i) {
             continue;
         }
@@ -360,6 +416,7 @@ fn place_in_sequence(
         placed[i] = least(costs);
         done.push(i);
     }
+    done
 }
 
 /// The `n_assignments` injective assignments of the probe's extremities to model samples

@@ -46,13 +46,15 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
         );
         let radius = model.model.diameter() / 300f64.sqrt();
         // The default search, the first one (placement from the extremities alone, no
-        // distribution cost), both placements, and the coarse level with jumps.
+        // distribution cost, no ranking by the first points), both placements, and the coarse
+        // level with jumps.
         for params in [
             params(40),
             GmdsParams {
                 placement: Placement::Extremities,
                 histogram_weight: 0.0,
                 n_model_extremities: 12,
+                n_searched: 0,
                 ..params(40)
             },
             GmdsParams {

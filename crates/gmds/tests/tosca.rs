@@ -106,10 +106,12 @@ fn within_class_distances_are_below_between_class_ones() {
 
 /// Classes whose two poses here are farther apart than one of them is from a wolf: TOSCA's
 /// cat0/cat1 and dog0/dog1 stretch geodesics (tails, necks) by more than a dog or a cat differs
-/// from TOSCA's wolf at 100 points into 1000 (measured: within / nearest-other ratios 1.16 and
-/// 1.18 with the default start search, 1.16 and 1.12 with the first one; `cargo run --release
-/// -p gmds --example tosca_classes`). They are held to that, so a
-/// regression still fails; every other class must be nearer its own pose than any other shape.
+/// from TOSCA's wolf at 100 points into 1000. The criterion, not the search, decides it: their
+/// true correspondence, refined, is itself farther (cat 3.38 and dog 2.52 against 2.92 and
+/// 2.13 to a wolf), and the embeddings found are as far as it (within / nearest-other ratios
+/// 1.16 and 1.18 with the default start search, 1.16 and 1.12 with the first one; `cargo run
+/// --release -p gmds --example tosca_classes`). They are held to that, so a regression still
+/// fails; every other class must be nearer its own pose than any other shape.
 const CLOSE_TO_WOLVES: [&str; 2] = ["cat", "dog"];
 const CLOSE_TO_WOLVES_BOUND: f64 = 1.25;
 

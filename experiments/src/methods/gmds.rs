@@ -55,9 +55,15 @@ struct Keys {
     /// Model extremities they may go to.
     #[serde(skip_serializing_if = "Option::is_none")]
     n_model_extremities: Option<usize>,
-    /// Assignments of extremities kept and scored.
+    /// Assignments of extremities placed in full and scored.
     #[serde(skip_serializing_if = "Option::is_none")]
     n_assignments: Option<usize>,
+    /// Assignments the search keeps, ranked by their first points (0: `n_assignments`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_searched: Option<usize>,
+    /// Probe points placed to rank the searched assignments.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    n_prefix: Option<usize>,
     /// Starts refined per direction.
     #[serde(skip_serializing_if = "Option::is_none")]
     n_starts: Option<usize>,
@@ -132,6 +138,8 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         n_extremities: keys.n_extremities.unwrap_or(d.n_extremities),
         n_model_extremities: keys.n_model_extremities.unwrap_or(d.n_model_extremities),
         n_assignments: keys.n_assignments.unwrap_or(d.n_assignments),
+        n_searched: keys.n_searched.unwrap_or(d.n_searched),
+        n_prefix: keys.n_prefix.unwrap_or(d.n_prefix),
         n_starts: keys.n_starts.unwrap_or(d.n_starts),
         n_coarse: keys.n_coarse.unwrap_or(d.n_coarse),
         jumps: keys.jumps.unwrap_or(d.jumps),
@@ -271,7 +279,8 @@ fn shape_of(surface: SampledSurface) -> Result<GmdsShape> {
 /// The key of a pair's record: the parameters of the first search ("v1") as it printed them,
 /// then each parameter added since, where it differs from what that search did, so that the
 /// records made before a parameter existed stay valid. `n_coarse` and `jumps` were added
-/// together and are written together.
+/// together and are written together, as are `n_searched` and `n_prefix` (which has no effect
+/// unless the search keeps more than `n_assignments`).
 fn compare_key(params: &gmds::GmdsParams) -> String {
     #[derive(Debug)]
     #[allow(dead_code)] // Read through Debug only.
@@ -317,6 +326,9 @@ fn compare_key(params: &gmds::GmdsParams) -> String {
     if p.histogram_weight != 0.0 {
         key += &format!(" histogram_weight={:?}", p.histogram_weight);
     }
+    if p.n_searched > p.n_assignments {
+        key += &format!(" n_searched={} n_prefix={}", p.n_searched, p.n_prefix);
+    }
     key
 }
 
@@ -344,6 +356,8 @@ impl Method for Gmds {
             n_extremities: Some(p.n_extremities),
             n_model_extremities: Some(p.n_model_extremities),
             n_assignments: Some(p.n_assignments),
+            n_searched: Some(p.n_searched),
+            n_prefix: Some(p.n_prefix),
             n_starts: Some(p.n_starts),
             n_coarse: Some(p.n_coarse),
             jumps: Some(p.jumps),
@@ -425,6 +439,7 @@ mod tests {
             placement: gmds::Placement::Extremities,
             n_anchors: 0,
             histogram_weight: 0.0,
+            n_searched: 0,
             ..gmds::GmdsParams::default()
         };
         assert_eq!(
@@ -445,6 +460,23 @@ mod tests {
         assert!(
             placement.ends_with("} placement=both histogram_weight=1.0"),
             "{placement}"
+        );
+        // The search keeping only the assignments placed in full is the search before it.
+        assert_eq!(
+            compare_key(&gmds::GmdsParams {
+                n_searched: 32,
+                n_prefix: 40,
+                ..d
+            }),
+            compare_key(&d)
+        );
+        let searched = compare_key(&gmds::GmdsParams {
+            n_searched: 128,
+            ..d
+        });
+        assert!(
+            searched.ends_with("} n_searched=128 n_prefix=15"),
+            "{searched}"
         );
     }
 }
