@@ -245,7 +245,7 @@ fn main() {
 
 /// The Sammon-weighted stress of an embedding with the model's interpolated distances replaced
 /// by fast marching on its full surface, between the mesh vertices nearest the embedded points
-/// (`GMDS_BENCH_EXACT=1`): whether the criterion or its interpolation prefers a wrong map.
+/// in the cells of their triangles' corners (`GMDS_BENCH_EXACT=1`): whether the criterion or its interpolation prefers a wrong map.
 fn exact_stress(
     y: &common::Prepared,
     e: &gmds::Embedding,
@@ -265,7 +265,10 @@ fn exact_stress(
                     at[k] += b * q[k];
                 }
             }
+            // Among the vertices of the corners' cells only: a nearer vertex in space may lie
+            // across a contact (a hand on a thigh).
             (0..mesh.n_vertices())
+                .filter(|&v| corners.contains(&y.nearest_sample[v]))
                 .min_by(|&a, &b| {
                     let d = |v: usize| mesh::vec3::norm(mesh::vec3::sub(mesh.position(v), at));
                     d(a).total_cmp(&d(b))
