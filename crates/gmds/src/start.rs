@@ -377,7 +377,6 @@ fn subset_stress(model: &Model, fit: Fit, placed: &[usize], which: &[usize]) -> 
 
 /// [`place_in_sequence`] of the first `count` points (the extremities first), returned in
 /// the order placed; the other entries of `placed` are left as they were.
-#[allow(clippy::too_many_arguments)] // A PlaceRule's arguments and the count.
 fn place_sequence_prefix(
     model: &Model,
     fit: Fit,
@@ -385,7 +384,7 @@ fn place_sequence_prefix(
     assignment: &[usize],
     placed: &mut [usize],
     costs: &mut [f64],
-    limit: usize,
+    count: usize,
 ) -> Vec<usize> {
     let n_ext = search.probe.len();
     let mut done: Vec<usize> = Vec::with_capacity(placed.len());
@@ -395,7 +394,7 @@ fn place_sequence_prefix(
     }
     let mut near: Vec<usize> = Vec::new();
     for &i in search.sequence {
-        if done.len() >= limit {
+        if done.len() >= count {
             break;
         }
         if done.contains(&i) {
