@@ -245,7 +245,8 @@ fn main() {
 
 /// The Sammon-weighted stress of an embedding with the model's interpolated distances replaced
 /// by fast marching on its full surface, between the mesh vertices nearest the embedded points
-/// in the cells of their triangles' corners (`GMDS_BENCH_EXACT=1`): whether the criterion or its interpolation prefers a wrong map.
+/// in the cells of their triangles' corners (`GMDS_BENCH_EXACT=1`): whether the criterion or
+/// its interpolation prefers a wrong map.
 fn exact_stress(
     y: &common::Prepared,
     e: &gmds::Embedding,

@@ -318,7 +318,7 @@ pub fn embed(
         &StartSearch {
             probe: probe_extremities,
             model: &model_extremities,
-            n_assignments: params.n_searched.max(params.n_assignments),
+            n_searched: params.n_searched.max(params.n_assignments),
             placement: params.placement,
             n_anchors: params.n_anchors,
             histogram_weight: params.histogram_weight,

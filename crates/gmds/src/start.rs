@@ -15,11 +15,12 @@
 //! points are placed in sequence (below), and the `n_assignments` of least stress among those
 //! points go on. With the search's cost alone choosing the 32, dog1 → dog2 ended in a wrong
 //! basin; a few points near the tips already tell how each limb is turned, and placing 15
-//! points costs about 2% of placing 100 (the cost grows with the square of the points placed). Each assignment that goes on places the other probe points, by
-//! [`Placement`]: each at the model sample whose distances to the assigned extremities best
-//! match the point's own (geodesic "coordinates" in the extremities), or one by one in
-//! farthest-point order, each at the sample of least stress against all placed before it (near
-//! points decide how a limb is turned, which distances to far tips barely tell). Placements are scored by the stress of all
+//! points costs about 2% of placing 100 (the cost grows with the square of the points placed).
+//! Each assignment that goes on places the other probe points, by [`Placement`]: each at the
+//! model sample whose distances to the assigned extremities best match the point's own
+//! (geodesic "coordinates" in the extremities), or one by one in farthest-point order, each at
+//! the sample of least stress against all placed before it (near points decide how a limb is
+//! turned, which distances to far tips barely tell). Placements are scored by the stress of all
 //! points: this ranks starts by the whole shape, not by a handful of long distances between
 //! extremities, which near-isometric poses distort as much as a wrong limb does. Mirror-image
 //! assignments score alike and are both kept.
@@ -134,7 +135,7 @@ pub(crate) struct StartSearch<'a> {
     /// The model's extremities.
     pub(crate) model: &'a [usize],
     /// Assignments the search keeps.
-    pub(crate) n_assignments: usize,
+    pub(crate) n_searched: usize,
     /// Placements returned.
     pub(crate) n_starts: usize,
     /// Assignments placed in full: if the search keeps more, the best by the stress of their
@@ -418,7 +419,7 @@ fn place_sequence_prefix(
     done
 }
 
-/// The `n_assignments` injective assignments of the probe's extremities to model samples
+/// The `n_searched` injective assignments of the probe's extremities to model samples
 /// among the model's extremities with the least stress among the extremities, best first.
 fn match_extremities<'a>(
     model: &'a Model,
@@ -480,7 +481,7 @@ fn match_extremities<'a>(
         fit,
         probe: search.probe,
         model: search.model,
-        keep: search.n_assignments,
+        keep: search.n_searched,
         kept: Vec::new(),
         assignment: Vec::new(),
         used: vec![false; search.model.len()],
