@@ -1,6 +1,8 @@
 //! GMDS on TOSCA: the correspondence error of the embeddings (against the known vertex
 //! correspondence of poses of one class, the better of it and its mirror image) and the time
 //! per direction and per symmetric pair, at the paper's sampling (100 probe points into 1000).
+//! Each direction's embedding is scored, and the two maps a symmetric pair keeps; the Sumner
+//! lion and cat poses are a held-out set, reported apart.
 //!
 //! `cargo bench -p gmds` (needs the shared data: `$TISIM_DATA_DIR`, else `../shared/data`).
 //! `GMDS_BENCH_CLASSES=cat,dog` limits the classes; `GMDS_BENCH_PAIRS=3` sets the pairs per
@@ -22,6 +24,7 @@ use std::time::Instant;
 
 use gmds::{GmdsParams, embed, intrinsic_distance};
 
+/// TOSCA's classes (issue 11's targets): each a list of pose files, consecutive poses paired.
 const CLASSES: [(&str, &[&str]); 9] = [
     ("cat", &["cat0", "cat1", "cat2", "cat3"]),
     ("centaur", &["centaur0", "centaur1", "centaur2", "centaur3"]),
@@ -38,6 +41,30 @@ const CLASSES: [(&str, &[&str]); 9] = [
         &["victoria0", "victoria1", "victoria2", "victoria4"],
     ),
     ("wolf", &["wolf0", "wolf1", "wolf2"]),
+];
+
+/// Held out: Sumner and Popović's lion and cat poses, another data set with known
+/// correspondence (each class one mesh, deformed), on which no default was chosen. Reported
+/// apart from TOSCA's mean.
+const HELD_OUT: [(&str, &[&str]); 2] = [
+    (
+        "sumner-lion",
+        &[
+            "sumner/lion-poses/lion-reference.obj",
+            "sumner/lion-poses/lion-01.obj",
+            "sumner/lion-poses/lion-02.obj",
+            "sumner/lion-poses/lion-03.obj",
+        ],
+    ),
+    (
+        "sumner-cat",
+        &[
+            "sumner/cat-poses/cat-reference.obj",
+            "sumner/cat-poses/cat-01.obj",
+            "sumner/cat-poses/cat-02.obj",
+            "sumner/cat-poses/cat-03.obj",
+        ],
+    ),
 ];
 
 fn main() {
@@ -88,157 +115,197 @@ fn main() {
         .build()
         .unwrap();
     println!(
-        "| class | pairs | mean error (% of diameter) | worst pair | mirror mismatch | ms per direction | ms per pair |"
+        "| class | pairs | mean error (% of diameter) | worst pair | the pairs' maps | mirror mismatch | ms per direction | ms per pair |"
     );
-    println!("|---|---|---|---|---|---|---|");
-    let mut all = Vec::new();
-    let mut direction_ms = Vec::new();
-    let mut pair_ms = Vec::new();
-    for (class, names) in CLASSES {
-        if only.as_ref().is_some_and(|o| !o.iter().any(|c| c == class)) {
-            continue;
-        }
-        let shapes: Vec<common::Prepared> = names
-            .iter()
-            .take(n_pairs + 1)
-            .map(|n| common::prepare(&data.join("tosca").join(format!("{n}.off")), 1000, 0))
-            .collect();
-        let mut errors = Vec::new();
-        let mut mismatch = 0.0;
-        let mut class_direction = Vec::new();
-        let mut class_pair = Vec::new();
-        for k in 0..shapes.len() - 1 {
-            let (x, y) = (&shapes[k], &shapes[k + 1]);
-            let probe = common::probe_file_vertices(x, params.n_probe);
-            let (mirror, m) = common::mirror_file_vertices(&shapes[0], &probe);
-            mismatch = m;
-            let t = Instant::now();
-            let e = single.install(|| embed(x.model.distances(), &y.model, &params).unwrap());
-            class_direction.push(t.elapsed().as_secs_f64() * 1e3);
-            let t = Instant::now();
-            single.install(|| intrinsic_distance(&x.model, &y.model, &params).unwrap());
-            class_pair.push(t.elapsed().as_secs_f64() * 1e3);
-            // Each point's error against the truth and against its mirror image (fast marching
-            // from every true image: computed once, for the score and the diagnosis).
-            let (pe, me) = (
-                common::point_errors(y, &e, &probe),
-                common::point_errors(y, &e, &mirror),
-            );
-            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-            let (plain, mirrored_error) = (mean(&pe), mean(&me));
-            let error = plain.min(mirrored_error);
-            errors.push(100.0 * error);
-            if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
-                let mirrored = mirrored_error < plain;
-                let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
-                let placed = gmds::Embedding {
-                    points: truth.clone(),
-                    stress: 0.0,
-                    distortion: 0.0,
-                    iterations: 0,
-                    converged: true,
-                    start: 0,
-                };
-                println!(
-                    "  per point the better of plain and mirrored: {:.2}%",
-                    100.0 * pe.iter().zip(&me).map(|(a, b)| a.min(*b)).sum::<f64>()
-                        / pe.len() as f64
-                );
-                let off: Vec<String> = if mirrored { &me } else { &pe }
-                    .iter()
-                    .enumerate()
-                    .filter(|&(_, &err)| err > 0.1)
-                    .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
-                    .collect();
-                println!(
-                    "  off by over 10% (probe point: error %): {}",
-                    off.join(" ")
-                );
-                {
-                    // Where the true images of the probe's extremities are among the model's.
-                    let dx = x.model.distances();
-                    let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
-                    let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
-                    let probe_ext = gmds::extremities(block, params.n_extremities);
-                    let model_ext = y.model.extremities(params.n_model_extremities);
-                    let dy = y.model.distances();
-                    let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
-                    let line: Vec<String> = probe_ext
-                        .iter()
-                        .map(|&p| {
-                            let tv = y.model.triangles()[truth[p].triangle as usize]
-                                [truth[p].barycentric.iter().position(|&b| b > 0.5).unwrap()]
-                                as usize;
-                            let (k, dist) = model_ext
-                                .iter()
-                                .enumerate()
-                                .map(|(k, &v)| (k, dy[[tv, v]]))
-                                .min_by(|a, b| a.1.total_cmp(&b.1))
-                                .unwrap();
-                            format!("{p}->ext{k} ({:.1}%)", 100.0 * dist / y.model.diameter())
-                        })
-                        .collect();
-                    println!("  probe extremities' true images: {}", line.join(", "));
-                }
-                println!(
-                    "  truth at samples: error {:.2}%",
-                    100.0 * common::mean_error(y, &placed, if mirrored { &mirror } else { &probe })
-                );
-                let from_truth =
-                    gmds::embed_from(x.model.distances(), &y.model, &params, &truth).unwrap();
-                if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
-                    let dx = x.model.distances();
-                    let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
-                    let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+    println!("|---|---|---|---|---|---|---|---|");
+    for (set, classes) in [
+        ("all TOSCA", CLASSES.as_slice()),
+        ("held out (Sumner)", HELD_OUT.as_slice()),
+    ] {
+        let mut all = Vec::new();
+        let mut all_pairs = Vec::new();
+        let mut direction_ms = Vec::new();
+        let mut pair_ms = Vec::new();
+        for &(class, names) in classes {
+            if only.as_ref().is_some_and(|o| !o.iter().any(|c| c == class)) {
+                continue;
+            }
+            let shapes: Vec<common::Prepared> = names
+                .iter()
+                .take(n_pairs + 1)
+                .map(|n| {
+                    let path = if n.contains('/') {
+                        data.join(n)
+                    } else {
+                        data.join("tosca").join(format!("{n}.off"))
+                    };
+                    common::prepare(&path, 1000, 0)
+                })
+                .collect();
+            let mut errors = Vec::new();
+            let mut pair_errors = Vec::new();
+            let mut mismatch = 0.0;
+            let mut class_direction = Vec::new();
+            let mut class_pair = Vec::new();
+            for k in 0..shapes.len() - 1 {
+                let (x, y) = (&shapes[k], &shapes[k + 1]);
+                let probe = common::probe_file_vertices(x, params.n_probe);
+                let (mirror, m) = common::mirror_file_vertices(&shapes[0], &probe);
+                mismatch = m;
+                let t = Instant::now();
+                let e = single.install(|| embed(x.model.distances(), &y.model, &params).unwrap());
+                class_direction.push(t.elapsed().as_secs_f64() * 1e3);
+                let t = Instant::now();
+                let pair =
+                    single.install(|| intrinsic_distance(&x.model, &y.model, &params).unwrap());
+                class_pair.push(t.elapsed().as_secs_f64() * 1e3);
+                // The pair's maps (the record the runner keeps and the joint distance starts
+                // from): φ of x's probe into y, ψ of y's probe into x, each scored the same way.
+                let probe_y = common::probe_file_vertices(y, params.n_probe);
+                let (mirror_y, _) = common::mirror_file_vertices(&shapes[0], &probe_y);
+                let phi = common::symmetric_error(y, &pair.forward, &probe, &mirror);
+                let psi = common::symmetric_error(x, &pair.backward, &probe_y, &mirror_y);
+                pair_errors.push(50.0 * (phi + psi));
+                if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
                     println!(
-                        "  stress on the full surface (Sammon): found {:.5e}, from truth {:.5e}",
-                        exact_stress(y, &e, block),
-                        exact_stress(y, &from_truth, block)
+                        "  pair {} <-> {}: phi {:.2}%, psi {:.2}%",
+                        x.name,
+                        y.name,
+                        100.0 * phi,
+                        100.0 * psi
                     );
                 }
-                println!(
-                    "  {} -> {}: error {:.2}% stress {:.5e} distortion {:.4} (start {}, {} sweeps, converged {}); from truth: stress {:.5e} distortion {:.4}, error {:.2}%",
-                    x.name,
-                    y.name,
-                    100.0 * error,
-                    e.stress,
-                    e.distortion,
-                    e.start,
-                    e.iterations,
-                    e.converged,
-                    from_truth.stress,
-                    from_truth.distortion,
-                    100.0
-                        * common::mean_error(
-                            y,
-                            &from_truth,
-                            if mirrored { &mirror } else { &probe }
-                        )
+                // Each point's error against the truth and against its mirror image (fast marching
+                // from every true image: computed once, for the score and the diagnosis).
+                let (pe, me) = (
+                    common::point_errors(y, &e, &probe),
+                    common::point_errors(y, &e, &mirror),
                 );
+                let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+                let (plain, mirrored_error) = (mean(&pe), mean(&me));
+                let error = plain.min(mirrored_error);
+                errors.push(100.0 * error);
+                if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
+                    let mirrored = mirrored_error < plain;
+                    let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
+                    let placed = gmds::Embedding {
+                        points: truth.clone(),
+                        stress: 0.0,
+                        distortion: 0.0,
+                        iterations: 0,
+                        converged: true,
+                        start: 0,
+                    };
+                    println!(
+                        "  per point the better of plain and mirrored: {:.2}%",
+                        100.0 * pe.iter().zip(&me).map(|(a, b)| a.min(*b)).sum::<f64>()
+                            / pe.len() as f64
+                    );
+                    let off: Vec<String> = if mirrored { &me } else { &pe }
+                        .iter()
+                        .enumerate()
+                        .filter(|&(_, &err)| err > 0.1)
+                        .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
+                        .collect();
+                    println!(
+                        "  off by over 10% (probe point: error %): {}",
+                        off.join(" ")
+                    );
+                    {
+                        // Where the true images of the probe's extremities are among the model's.
+                        let dx = x.model.distances();
+                        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+                        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+                        let probe_ext = gmds::extremities(block, params.n_extremities);
+                        let model_ext = y.model.extremities(params.n_model_extremities);
+                        let dy = y.model.distances();
+                        let truth =
+                            common::truth_points(y, if mirrored { &mirror } else { &probe });
+                        let line: Vec<String> = probe_ext
+                            .iter()
+                            .map(|&p| {
+                                let tv = y.model.triangles()[truth[p].triangle as usize]
+                                    [truth[p].barycentric.iter().position(|&b| b > 0.5).unwrap()]
+                                    as usize;
+                                let (k, dist) = model_ext
+                                    .iter()
+                                    .enumerate()
+                                    .map(|(k, &v)| (k, dy[[tv, v]]))
+                                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                                    .unwrap();
+                                format!("{p}->ext{k} ({:.1}%)", 100.0 * dist / y.model.diameter())
+                            })
+                            .collect();
+                        println!("  probe extremities' true images: {}", line.join(", "));
+                    }
+                    println!(
+                        "  truth at samples: error {:.2}%",
+                        100.0
+                            * common::mean_error(
+                                y,
+                                &placed,
+                                if mirrored { &mirror } else { &probe }
+                            )
+                    );
+                    let from_truth =
+                        gmds::embed_from(x.model.distances(), &y.model, &params, &truth).unwrap();
+                    if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
+                        let dx = x.model.distances();
+                        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+                        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+                        println!(
+                            "  stress on the full surface (Sammon): found {:.5e}, from truth {:.5e}",
+                            exact_stress(y, &e, block),
+                            exact_stress(y, &from_truth, block)
+                        );
+                    }
+                    println!(
+                        "  {} -> {}: error {:.2}% stress {:.5e} distortion {:.4} (start {}, {} sweeps, converged {}); from truth: stress {:.5e} distortion {:.4}, error {:.2}%",
+                        x.name,
+                        y.name,
+                        100.0 * error,
+                        e.stress,
+                        e.distortion,
+                        e.start,
+                        e.iterations,
+                        e.converged,
+                        from_truth.stress,
+                        from_truth.distortion,
+                        100.0
+                            * common::mean_error(
+                                y,
+                                &from_truth,
+                                if mirrored { &mirror } else { &probe }
+                            )
+                    );
+                }
             }
+            let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+            let worst = errors.iter().copied().fold(0.0, f64::max);
+            println!(
+                "| {class} | {} | {mean:.2} | {worst:.2} | {:.2} | {:.2}% | {:.0} | {:.0} |",
+                errors.len(),
+                pair_errors.iter().sum::<f64>() / pair_errors.len() as f64,
+                100.0 * mismatch,
+                median(&class_direction),
+                median(&class_pair)
+            );
+            all.extend(errors);
+            all_pairs.extend(pair_errors);
+            direction_ms.extend(class_direction);
+            pair_ms.extend(class_pair);
         }
-        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-        let worst = errors.iter().copied().fold(0.0, f64::max);
-        println!(
-            "| {class} | {} | {mean:.2} | {worst:.2} | {:.2}% | {:.0} | {:.0} |",
-            errors.len(),
-            100.0 * mismatch,
-            median(&class_direction),
-            median(&class_pair)
-        );
-        all.extend(errors);
-        direction_ms.extend(class_direction);
-        pair_ms.extend(class_pair);
-    }
-    if !all.is_empty() {
-        println!(
-            "| all | {} | {:.2} | {:.2} | | {:.0} | {:.0} |",
-            all.len(),
-            all.iter().sum::<f64>() / all.len() as f64,
-            all.iter().copied().fold(0.0, f64::max),
-            median(&direction_ms),
-            median(&pair_ms)
-        );
+        if !all.is_empty() {
+            println!(
+                "| {set} | {} | {:.2} | {:.2} | {:.2} | | {:.0} | {:.0} |",
+                all.len(),
+                all.iter().sum::<f64>() / all.len() as f64,
+                all.iter().copied().fold(0.0, f64::max),
+                all_pairs.iter().sum::<f64>() / all_pairs.len() as f64,
+                median(&direction_ms),
+                median(&pair_ms)
+            );
+        }
     }
     interpolation_errors(&data);
 }

@@ -110,6 +110,17 @@ pub fn mean_error(model_shape: &Prepared, embedding: &Embedding, truth: &[u32]) 
     errors.iter().sum::<f64>() / errors.len() as f64
 }
 
+/// The mean error of an embedding against the truth or its mirror image, the better of the two
+/// (the intrinsic left–right symmetry), as a share of the model's diameter.
+pub fn symmetric_error(
+    model_shape: &Prepared,
+    embedding: &Embedding,
+    truth: &[u32],
+    mirror: &[u32],
+) -> f64 {
+    mean_error(model_shape, embedding, truth).min(mean_error(model_shape, embedding, mirror))
+}
+
 /// Each embedded point's geodesic error as a share of the model's diameter.
 pub fn point_errors(model_shape: &Prepared, embedding: &Embedding, truth: &[u32]) -> Vec<f64> {
     let solver = FastMarching::new(&model_shape.mesh);
