@@ -24,21 +24,85 @@ use std::time::Instant;
 
 use gmds::{GmdsParams, embed, intrinsic_distance};
 
-/// TOSCA's classes (issue 11's targets): each a list of pose files, consecutive poses paired.
+/// TOSCA's classes (issue 11's targets): each every pose of the class, consecutive poses
+/// paired. The first three pairs (`GMDS_BENCH_PAIRS=3`, the default) are the figures quoted;
+/// `GMDS_BENCH_PAIRS=20` takes every pose.
 const CLASSES: [(&str, &[&str]); 9] = [
-    ("cat", &["cat0", "cat1", "cat2", "cat3"]),
-    ("centaur", &["centaur0", "centaur1", "centaur2", "centaur3"]),
-    ("david", &["david0", "david1", "david10", "david11"]),
-    ("dog", &["dog0", "dog1", "dog2", "dog3"]),
+    (
+        "cat",
+        &[
+            "cat0", "cat1", "cat2", "cat3", "cat4", "cat5", "cat6", "cat7", "cat8", "cat9", "cat10",
+        ],
+    ),
+    (
+        "centaur",
+        &[
+            "centaur0", "centaur1", "centaur2", "centaur3", "centaur4", "centaur5",
+        ],
+    ),
+    (
+        "david",
+        &[
+            "david0", "david1", "david10", "david11", "david12", "david13", "david6",
+        ],
+    ),
+    (
+        "dog",
+        &[
+            "dog0", "dog1", "dog2", "dog3", "dog5", "dog6", "dog7", "dog8", "dog10",
+        ],
+    ),
     (
         "gorilla",
         &["gorilla1", "gorilla5", "gorilla8", "gorilla14"],
     ),
-    ("horse", &["horse0", "horse5", "horse6", "horse7"]),
-    ("michael", &["michael0", "michael1", "michael2", "michael3"]),
+    (
+        "horse",
+        &[
+            "horse0", "horse5", "horse6", "horse7", "horse10", "horse14", "horse15", "horse17",
+        ],
+    ),
+    (
+        "michael",
+        &[
+            "michael0",
+            "michael1",
+            "michael2",
+            "michael3",
+            "michael4",
+            "michael5",
+            "michael6",
+            "michael7",
+            "michael8",
+            "michael9",
+            "michael10",
+            "michael11",
+            "michael12",
+            "michael13",
+            "michael14",
+            "michael15",
+            "michael16",
+            "michael17",
+            "michael18",
+            "michael19",
+        ],
+    ),
     (
         "victoria",
-        &["victoria0", "victoria1", "victoria2", "victoria4"],
+        &[
+            "victoria0",
+            "victoria1",
+            "victoria2",
+            "victoria4",
+            "victoria7",
+            "victoria10",
+            "victoria12",
+            "victoria17",
+            "victoria21",
+            "victoria23",
+            "victoria24",
+            "victoria25",
+        ],
     ),
     ("wolf", &["wolf0", "wolf1", "wolf2"]),
 ];
@@ -54,6 +118,12 @@ const HELD_OUT: [(&str, &[&str]); 2] = [
             "sumner/lion-poses/lion-01.obj",
             "sumner/lion-poses/lion-02.obj",
             "sumner/lion-poses/lion-03.obj",
+            "sumner/lion-poses/lion-04.obj",
+            "sumner/lion-poses/lion-05.obj",
+            "sumner/lion-poses/lion-06.obj",
+            "sumner/lion-poses/lion-07.obj",
+            "sumner/lion-poses/lion-08.obj",
+            "sumner/lion-poses/lion-09.obj",
         ],
     ),
     (
@@ -63,6 +133,12 @@ const HELD_OUT: [(&str, &[&str]); 2] = [
             "sumner/cat-poses/cat-01.obj",
             "sumner/cat-poses/cat-02.obj",
             "sumner/cat-poses/cat-03.obj",
+            "sumner/cat-poses/cat-04.obj",
+            "sumner/cat-poses/cat-05.obj",
+            "sumner/cat-poses/cat-06.obj",
+            "sumner/cat-poses/cat-07.obj",
+            "sumner/cat-poses/cat-08.obj",
+            "sumner/cat-poses/cat-09.obj",
         ],
     ),
 ];
