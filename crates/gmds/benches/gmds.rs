@@ -262,98 +262,7 @@ fn main() {
                 let error = plain.min(mirrored_error);
                 errors.push(100.0 * error);
                 if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
-                    let mirrored = mirrored_error < plain;
-                    let truth = common::truth_points(y, if mirrored { &mirror } else { &probe });
-                    let placed = gmds::Embedding {
-                        points: truth.clone(),
-                        stress: 0.0,
-                        distortion: 0.0,
-                        iterations: 0,
-                        converged: true,
-                        start: 0,
-                    };
-                    println!(
-                        "  per point the better of plain and mirrored: {:.2}%",
-                        100.0 * pe.iter().zip(&me).map(|(a, b)| a.min(*b)).sum::<f64>()
-                            / pe.len() as f64
-                    );
-                    let off: Vec<String> = if mirrored { &me } else { &pe }
-                        .iter()
-                        .enumerate()
-                        .filter(|&(_, &err)| err > 0.1)
-                        .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
-                        .collect();
-                    println!(
-                        "  off by over 10% (probe point: error %): {}",
-                        off.join(" ")
-                    );
-                    {
-                        // Where the true images of the probe's extremities are among the model's.
-                        let dx = x.model.distances();
-                        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
-                        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
-                        let probe_ext = gmds::extremities(block, params.n_extremities);
-                        let model_ext = y.model.extremities(params.n_model_extremities);
-                        let dy = y.model.distances();
-                        let truth =
-                            common::truth_points(y, if mirrored { &mirror } else { &probe });
-                        let line: Vec<String> = probe_ext
-                            .iter()
-                            .map(|&p| {
-                                let tv = y.model.triangles()[truth[p].triangle as usize]
-                                    [truth[p].barycentric.iter().position(|&b| b > 0.5).unwrap()]
-                                    as usize;
-                                let (k, dist) = model_ext
-                                    .iter()
-                                    .enumerate()
-                                    .map(|(k, &v)| (k, dy[[tv, v]]))
-                                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                                    .unwrap();
-                                format!("{p}->ext{k} ({:.1}%)", 100.0 * dist / y.model.diameter())
-                            })
-                            .collect();
-                        println!("  probe extremities' true images: {}", line.join(", "));
-                    }
-                    println!(
-                        "  truth at samples: error {:.2}%",
-                        100.0
-                            * common::mean_error(
-                                y,
-                                &placed,
-                                if mirrored { &mirror } else { &probe }
-                            )
-                    );
-                    let from_truth =
-                        gmds::embed_from(x.model.distances(), &y.model, &params, &truth).unwrap();
-                    if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
-                        let dx = x.model.distances();
-                        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
-                        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
-                        println!(
-                            "  stress on the full surface (Sammon): found {:.5e}, from truth {:.5e}",
-                            exact_stress(y, &e, block),
-                            exact_stress(y, &from_truth, block)
-                        );
-                    }
-                    println!(
-                        "  {} -> {}: error {:.2}% stress {:.5e} distortion {:.4} (start {}, {} sweeps, converged {}); from truth: stress {:.5e} distortion {:.4}, error {:.2}%",
-                        x.name,
-                        y.name,
-                        100.0 * error,
-                        e.stress,
-                        e.distortion,
-                        e.start,
-                        e.iterations,
-                        e.converged,
-                        from_truth.stress,
-                        from_truth.distortion,
-                        100.0
-                            * common::mean_error(
-                                y,
-                                &from_truth,
-                                if mirrored { &mirror } else { &probe }
-                            )
-                    );
+                    diagnose(x, y, &params, &e, [&probe, &mirror], [&pe, &me]);
                 }
             }
             let mean = errors.iter().sum::<f64>() / errors.len() as f64;
@@ -384,6 +293,114 @@ fn main() {
         }
     }
     interpolation_errors(&data);
+}
+
+/// The diagnosis of one embedding `e` of `x`'s probe into `y` (`GMDS_BENCH_DIAG=1`), from
+/// its points' errors against the true images and against their mirror (computed for the
+/// score): its points off by most, where the true images of the probe's extremities lie among
+/// the model's, and the refinement from the true correspondence (whether the search or the
+/// criterion misses the true map).
+fn diagnose(
+    x: &common::Prepared,
+    y: &common::Prepared,
+    params: &GmdsParams,
+    e: &gmds::Embedding,
+    [probe, mirror]: [&[u32]; 2],
+    [plain, mirrored]: [&[f64]; 2],
+) {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (truth, errors) = if mean(mirrored) < mean(plain) {
+        (mirror, mirrored)
+    } else {
+        (probe, plain)
+    };
+    let error = mean(errors);
+    let truth_points = common::truth_points(y, truth);
+    let placed = gmds::Embedding {
+        points: truth_points.clone(),
+        stress: 0.0,
+        distortion: 0.0,
+        iterations: 0,
+        converged: true,
+        start: 0,
+    };
+    println!(
+        "  per point the better of plain and mirrored: {:.2}%",
+        100.0
+            * plain
+                .iter()
+                .zip(mirrored)
+                .map(|(a, b)| a.min(*b))
+                .sum::<f64>()
+            / plain.len() as f64
+    );
+    let off: Vec<String> = errors
+        .iter()
+        .enumerate()
+        .filter(|&(_, &err)| err > 0.1)
+        .map(|(i, err)| format!("{i}:{:.0}", 100.0 * err))
+        .collect();
+    println!(
+        "  off by over 10% (probe point: error %): {}",
+        off.join(" ")
+    );
+    {
+        // Where the true images of the probe's extremities are among the model's.
+        let dx = x.model.distances();
+        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+        let probe_ext = gmds::extremities(block, params.n_extremities);
+        let model_ext = y.model.extremities(params.n_model_extremities);
+        let dy = y.model.distances();
+        let line: Vec<String> = probe_ext
+            .iter()
+            .map(|&p| {
+                let tv = y.model.triangles()[truth_points[p].triangle as usize][truth_points[p]
+                    .barycentric
+                    .iter()
+                    .position(|&b| b > 0.5)
+                    .unwrap()] as usize;
+                let (k, dist) = model_ext
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| (k, dy[[tv, v]]))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .unwrap();
+                format!("{p}->ext{k} ({:.1}%)", 100.0 * dist / y.model.diameter())
+            })
+            .collect();
+        println!("  probe extremities' true images: {}", line.join(", "));
+    }
+    println!(
+        "  truth at samples: error {:.2}%",
+        100.0 * common::mean_error(y, &placed, truth)
+    );
+    let from_truth =
+        gmds::embed_from(x.model.distances(), &y.model, params, &truth_points).unwrap();
+    if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
+        let dx = x.model.distances();
+        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
+        println!(
+            "  stress on the full surface (Sammon): found {:.5e}, from truth {:.5e}",
+            exact_stress(y, e, block),
+            exact_stress(y, &from_truth, block)
+        );
+    }
+    println!(
+        "  {} -> {}: error {:.2}% stress {:.5e} distortion {:.4} (start {}, {} sweeps, converged {}); from truth: stress {:.5e} distortion {:.4}, error {:.2}%",
+        x.name,
+        y.name,
+        100.0 * error,
+        e.stress,
+        e.distortion,
+        e.start,
+        e.iterations,
+        e.converged,
+        from_truth.stress,
+        from_truth.distortion,
+        100.0 * common::mean_error(y, &from_truth, truth)
+    );
 }
 
 /// The Sammon-weighted stress of an embedding with the model's interpolated distances replaced
