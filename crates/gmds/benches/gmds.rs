@@ -200,6 +200,7 @@ fn main() {
     ] {
         let mut all = Vec::new();
         let mut all_pairs = Vec::new();
+        let mut misses = Vec::new();
         let mut direction_ms = Vec::new();
         let mut pair_ms = Vec::new();
         for &(class, names) in classes {
@@ -262,7 +263,7 @@ fn main() {
                 let error = plain.min(mirrored_error);
                 errors.push(100.0 * error);
                 if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
-                    diagnose(x, y, &params, &e, [&probe, &mirror], [&pe, &me]);
+                    misses.push(diagnose(x, y, &params, &e, [&probe, &mirror], [&pe, &me]));
                 }
             }
             let mean = errors.iter().sum::<f64>() / errors.len() as f64;
@@ -291,6 +292,28 @@ fn main() {
                 median(&pair_ms)
             );
         }
+        for search in [true, false] {
+            let of: Vec<f64> = misses
+                .iter()
+                .filter(|m| m.search == search)
+                .map(|m| m.points)
+                .collect();
+            if !of.is_empty() {
+                println!(
+                    "  {set}: {} of {} pairs end {} the true basin's stress ({}), their error \
+                     {:+.2} points of the mean against it",
+                    of.len(),
+                    misses.len(),
+                    if search { "above" } else { "at or below" },
+                    if search {
+                        "the search"
+                    } else {
+                        "the criterion"
+                    },
+                    of.iter().sum::<f64>() / misses.len() as f64
+                );
+            }
+        }
     }
     interpolation_errors(&data);
 }
@@ -307,7 +330,7 @@ fn diagnose(
     e: &gmds::Embedding,
     [probe, mirror]: [&[u32]; 2],
     [plain, mirrored]: [&[f64]; 2],
-) {
+) -> Miss {
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (truth, errors) = if mean(mirrored) < mean(plain) {
         (mirror, mirrored)
@@ -377,6 +400,7 @@ fn diagnose(
     );
     let from_truth =
         gmds::embed_from(x.model.distances(), &y.model, params, &truth_points).unwrap();
+    let truth_error = common::mean_error(y, &from_truth, truth);
     if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
         let dx = x.model.distances();
         let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
@@ -399,8 +423,21 @@ fn diagnose(
         e.converged,
         from_truth.stress,
         from_truth.distortion,
-        100.0 * common::mean_error(y, &from_truth, truth)
+        100.0 * truth_error
     );
+    Miss {
+        search: e.stress > from_truth.stress,
+        points: 100.0 * (error - truth_error),
+    }
+}
+
+/// What an embedding lost against the refinement from the true correspondence.
+struct Miss {
+    /// Whether the true basin has the lower stress (the search missed it; else the criterion
+    /// prefers the map found).
+    search: bool,
+    /// The embedding's error less the true basin's (points of % of the diameter).
+    points: f64,
 }
 
 /// The Sammon-weighted stress of an embedding with the model's interpolated distances replaced
