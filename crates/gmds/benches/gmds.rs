@@ -8,13 +8,15 @@
 //! `GMDS_BENCH_CLASSES=cat,dog` limits the classes; `GMDS_BENCH_PAIRS=3` sets the pairs per
 //! class. `GMDS_BENCH_DIAG=1` also refines each embedding from the true correspondence and
 //! prints both stresses (whether the search or the criterion misses the true map) and the
-//! refined map's error (how far the stress minimum drifts from it). `GMDS_WEIGHTING=uniform`,
-//! `GMDS_EXTREMITIES`, `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_SEARCHED`,
-//! `GMDS_PREFIX`, `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1), `GMDS_PLACEMENT`,
-//! `GMDS_HISTOGRAM`, `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the defaults (the
-//! comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table
-//! alone; `GMDS_BENCH_EXACT=1` (with the diagnosis) also prints both embeddings' stress with
-//! fast marching on the full surface in place of the interpolated distances.
+//! refined map's error (how far the stress minimum drifts from it), and sums per set what the
+//! pairs lost against it, split into the search's misses and the criterion's.
+//! `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`, `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`,
+//! `GMDS_SEARCHED`, `GMDS_PREFIX`, `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1),
+//! `GMDS_PLACEMENT`, `GMDS_HISTOGRAM`, `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the
+//! defaults (the comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the
+//! interpolation table alone; `GMDS_BENCH_EXACT=1` (with the diagnosis) also prints both
+//! embeddings' stress with fast marching on the full surface in place of the interpolated
+//! distances.
 #![allow(clippy::print_stdout, missing_docs)]
 
 #[path = "../tests/common/mod.rs"]
