@@ -200,7 +200,12 @@ pub(crate) fn starts<'a>(
 ) -> Vec<(f64, Vec<usize>)> {
     let mut assignments = match_extremities(model, fit, search);
     let n = fit.target.nrows();
-    let mut costs = vec![0.0; model.n_vertices()];
+    let mut placer = Placer {
+        model,
+        fit,
+        search,
+        costs: vec![0.0; model.n_vertices()],
+    };
     if assignments.len() > search.n_placed {
         // Ranked by their first points placed in sequence: a handful of points per limb tell
         // how it is turned, at a small share of a full placement's cost.
@@ -208,15 +213,7 @@ pub(crate) fn starts<'a>(
         let mut ranked: Vec<(f64, Vec<usize>)> = assignments
             .into_iter()
             .map(|(_, assignment)| {
-                let prefix = place_sequence_prefix(
-                    model,
-                    fit,
-                    search,
-                    &assignment,
-                    &mut placed,
-                    &mut costs,
-                    search.n_prefix,
-                );
+                let prefix = placer.in_sequence(&assignment, &mut placed, search.n_prefix);
                 (subset_stress(model, fit, &placed, &prefix), assignment)
             })
             .collect();
@@ -224,20 +221,16 @@ pub(crate) fn starts<'a>(
         ranked.truncate(search.n_placed);
         assignments = ranked;
     }
-    let mut kinds: Vec<PlaceRule> = Vec::new();
-    if search.placement != Placement::Sequential {
-        kinds.push(place_by_extremities);
-    }
-    if search.placement != Placement::Extremities {
-        kinds.push(place_in_sequence);
-    }
+    let kinds = [Placement::Extremities, Placement::Sequential]
+        .into_iter()
+        .filter(|&kind| search.placement == kind || search.placement == Placement::Both);
     let mut all = Vec::new();
-    for place in kinds {
+    for kind in kinds {
         let mut placements: Vec<(f64, Vec<usize>)> = assignments
             .iter()
             .map(|(_, assignment)| {
                 let mut placed = vec![0usize; n];
-                place(model, fit, search, assignment, &mut placed, &mut costs);
+                placer.place(kind, assignment, &mut placed);
                 (sample_stress(model, fit, &placed), placed)
             })
             .collect();
@@ -250,9 +243,14 @@ pub(crate) fn starts<'a>(
     all
 }
 
-/// A placement rule: sets `placed` (the sample of each probe point) from an assignment of the
-/// extremities, with `costs` as scratch.
-type PlaceRule = fn(&Model, Fit, &StartSearch, &[usize], &mut [usize], &mut [f64]);
+/// What the placement rules share: the problem, the search's settings, and a cost per sample
+/// as scratch.
+struct Placer<'a, 's> {
+    model: &'a Model,
+    fit: Fit<'a>,
+    search: &'s StartSearch<'a>,
+    costs: Vec<f64>,
+}
 
 /// The stress of probe points placed on samples (exact distances, no interpolation).
 fn sample_stress(model: &Model, fit: Fit, placed: &[usize]) -> f64 {
@@ -326,43 +324,6 @@ fn distribution_cost(cost: Cost, own: &[(f64, f64)], row: &[f64]) -> f64 {
         .sum()
 }
 
-/// Places the extremities where `assignment` puts them and every other probe point at the
-/// sample whose distances to them best match its own.
-fn place_by_extremities(
-    model: &Model,
-    fit: Fit,
-    search: &StartSearch,
-    assignment: &[usize],
-    placed: &mut [usize],
-    costs: &mut [f64],
-) {
-    for (i, slot) in placed.iter_mut().enumerate() {
-        if let Some(k) = search.probe.iter().position(|&p| p == i) {
-            *slot = assignment[k];
-            continue;
-        }
-        clear_costs(model, costs);
-        for (&p, &a) in search.probe.iter().zip(assignment) {
-            add_pair_costs(model, fit, i, p, a, costs);
-        }
-        *slot = least(costs);
-    }
-}
-
-/// Places the probe points in `search.sequence` order: the extremities where `assignment`
-/// puts them, every other point at the sample of least stress against all points placed
-/// before it.
-fn place_in_sequence(
-    model: &Model,
-    fit: Fit,
-    search: &StartSearch,
-    assignment: &[usize],
-    placed: &mut [usize],
-    costs: &mut [f64],
-) {
-    place_sequence_prefix(model, fit, search, assignment, placed, costs, usize::MAX);
-}
-
 /// The stress among the probe points `which` placed on samples (exact distances).
 fn subset_stress(model: &Model, fit: Fit, placed: &[usize], which: &[usize]) -> f64 {
     let d = model.distances();
@@ -376,47 +337,76 @@ fn subset_stress(model: &Model, fit: Fit, placed: &[usize], which: &[usize]) -> 
     stress
 }
 
-/// [`place_in_sequence`] of the first `count` points (the extremities first), returned in
-/// the order placed; the other entries of `placed` are left as they were.
-fn place_sequence_prefix(
-    model: &Model,
-    fit: Fit,
-    search: &StartSearch,
-    assignment: &[usize],
-    placed: &mut [usize],
-    costs: &mut [f64],
-    count: usize,
-) -> Vec<usize> {
-    let n_ext = search.probe.len();
-    let mut done: Vec<usize> = Vec::with_capacity(placed.len());
-    for (&p, &a) in search.probe.iter().zip(assignment) {
-        placed[p] = a;
-        done.push(p);
+impl Placer<'_, '_> {
+    /// Sets `placed` (the sample of each probe point) from an assignment of the extremities by
+    /// the rule `kind` (one of the two).
+    fn place(&mut self, kind: Placement, assignment: &[usize], placed: &mut [usize]) {
+        if kind == Placement::Extremities {
+            self.by_extremities(assignment, placed);
+        } else {
+            self.in_sequence(assignment, placed, usize::MAX);
+        }
     }
-    let mut near: Vec<usize> = Vec::new();
-    for &i in search.sequence {
-        if done.len() >= count {
-            break;
+
+    /// Places the extremities where `assignment` puts them and every other probe point at the
+    /// sample whose distances to them best match its own.
+    fn by_extremities(&mut self, assignment: &[usize], placed: &mut [usize]) {
+        let (model, fit, search) = (self.model, self.fit, self.search);
+        for (i, slot) in placed.iter_mut().enumerate() {
+            if let Some(k) = search.probe.iter().position(|&p| p == i) {
+                *slot = assignment[k];
+                continue;
+            }
+            clear_costs(model, &mut self.costs);
+            for (&p, &a) in search.probe.iter().zip(assignment) {
+                add_pair_costs(model, fit, i, p, a, &mut self.costs);
+            }
+            *slot = least(&self.costs);
         }
-        if done.contains(&i) {
-            continue;
-        }
-        near.clear();
-        near.extend_from_slice(&done[n_ext..]);
-        if search.n_anchors > 0 && near.len() > search.n_anchors {
-            near.select_nth_unstable_by(search.n_anchors, |&a, &b| {
-                fit.target[[i, a]].total_cmp(&fit.target[[i, b]])
-            });
-            near.truncate(search.n_anchors);
-        }
-        clear_costs(model, costs);
-        for &j in done[..n_ext].iter().chain(&near) {
-            add_pair_costs(model, fit, i, j, placed[j], costs);
-        }
-        placed[i] = least(costs);
-        done.push(i);
     }
-    done
+
+    /// Places the first `count` probe points (all with `usize::MAX`) in `search.sequence`
+    /// order: the extremities first, where `assignment` puts them, then every other point at
+    /// the sample of least stress against all points placed before it. Returns the points in
+    /// the order placed; the other entries of `placed` are left as they were.
+    fn in_sequence(
+        &mut self,
+        assignment: &[usize],
+        placed: &mut [usize],
+        count: usize,
+    ) -> Vec<usize> {
+        let (model, fit, search) = (self.model, self.fit, self.search);
+        let n_ext = search.probe.len();
+        let mut done: Vec<usize> = Vec::with_capacity(placed.len());
+        for (&p, &a) in search.probe.iter().zip(assignment) {
+            placed[p] = a;
+            done.push(p);
+        }
+        let mut near: Vec<usize> = Vec::new();
+        for &i in search.sequence {
+            if done.len() >= count {
+                break;
+            }
+            if done.contains(&i) {
+                continue;
+            }
+            near.clear();
+            near.extend_from_slice(&done[n_ext..]);
+            if search.n_anchors > 0 && near.len() > search.n_anchors {
+                near.select_nth_unstable_by(search.n_anchors, |&a, &b| {
+                    fit.target[[i, a]].total_cmp(&fit.target[[i, b]])
+                });
+                near.truncate(search.n_anchors);
+            }
+            clear_costs(model, &mut self.costs);
+            for &j in done[..n_ext].iter().chain(&near) {
+                add_pair_costs(model, fit, i, j, placed[j], &mut self.costs);
+            }
+            placed[i] = least(&self.costs);
+            done.push(i);
+        }
+        done
+    }
 }
 
 /// The `n_searched` injective assignments of the probe's extremities to model samples
