@@ -10,13 +10,14 @@
 //! prints both stresses (whether the search or the criterion misses the true map) and the
 //! refined map's error (how far the stress minimum drifts from it), and sums per set what the
 //! pairs lost against it, split into the search's misses and the criterion's.
-//! `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`, `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`,
-//! `GMDS_SEARCHED`, `GMDS_PREFIX`, `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1),
-//! `GMDS_PLACEMENT`, `GMDS_HISTOGRAM`, `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the
-//! defaults (the comparisons behind them); `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the
-//! interpolation table alone; `GMDS_BENCH_EXACT=1` (with the diagnosis) also prints both
-//! embeddings' stress with fast marching on the full surface in place of the interpolated
-//! distances.
+//! `GMDS_BENCH_STARTS=1` prints every refined start's stress and error (with `GMDS_STARTS=32`,
+//! every start placed in full). `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`,
+//! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_SEARCHED`, `GMDS_PREFIX`,
+//! `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1), `GMDS_PLACEMENT`, `GMDS_HISTOGRAM`,
+//! `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the defaults (the comparisons behind them);
+//! `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table alone; `GMDS_BENCH_EXACT=1`
+//! (with the diagnosis) also prints both embeddings' stress with fast marching on the full
+//! surface in place of the interpolated distances.
 #![allow(clippy::print_stdout, missing_docs)]
 
 #[path = "../tests/common/mod.rs"]
@@ -264,6 +265,9 @@ fn main() {
                 let (plain, mirrored_error) = (mean(&pe), mean(&me));
                 let error = plain.min(mirrored_error);
                 errors.push(100.0 * error);
+                if std::env::var_os("GMDS_BENCH_STARTS").is_some() {
+                    print_starts(x, y, &params, [&probe, &mirror]);
+                }
                 if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
                     misses.push(diagnose(x, y, &params, &e, [&probe, &mirror], [&pe, &me]));
                 }
@@ -318,6 +322,31 @@ fn main() {
         }
     }
     interpolation_errors(&data);
+}
+
+/// Every start of the embedding of `x`'s probe into `y` refined (`GMDS_BENCH_STARTS=1`), with
+/// its stress and error: whether a start nearer the truth ended at a higher stress than the
+/// one kept (the criterion's miss) or none came near (the search's).
+fn print_starts(
+    x: &common::Prepared,
+    y: &common::Prepared,
+    params: &GmdsParams,
+    [probe, mirror]: [&[u32]; 2],
+) {
+    let refined = gmds::embed_starts(x.model.distances(), &y.model, params).unwrap();
+    let line: Vec<String> = refined
+        .iter()
+        .map(|e| {
+            let error = common::mean_error(y, e, probe).min(common::mean_error(y, e, mirror));
+            format!("{}: {:.3e} / {:.2}%", e.start, e.stress, 100.0 * error)
+        })
+        .collect();
+    println!(
+        "  {} -> {}: each start's stress / error: {}",
+        x.name,
+        y.name,
+        line.join(", ")
+    );
 }
 
 /// The diagnosis of one embedding `e` of `x`'s probe into `y` (`GMDS_BENCH_DIAG=1`), from

@@ -265,12 +265,28 @@ pub struct Embedding {
 }
 
 /// Embeds a probe, given by its `n × n` geodesic distances (n ≥ `params.n_probe`; its first
-/// `n_probe` points are used), into `model`.
+/// `n_probe` points are used), into `model`: the refined start of least stress.
 pub fn embed(
     probe: ArrayView2<f64>,
     model: &Model,
     params: &GmdsParams,
 ) -> Result<Embedding, GmdsError> {
+    let refined = embed_starts(probe, model, params)?;
+    // The first of equal stresses: the better-scored start.
+    Ok(refined
+        .into_iter()
+        .min_by(|a, b| a.stress.total_cmp(&b.stress))
+        .expect("at least one start"))
+}
+
+/// Every start [`embed`] refines, refined, in the order the search scored them (`start`):
+/// the embedding is the one of least stress. For diagnosis (whether a start nearer the truth
+/// ended at a higher stress).
+pub fn embed_starts(
+    probe: ArrayView2<f64>,
+    model: &Model,
+    params: &GmdsParams,
+) -> Result<Vec<Embedding>, GmdsError> {
     params.check()?;
     let target = probe_block(probe, params)?;
     let n = params.n_probe;
@@ -349,7 +365,7 @@ pub fn embed(
             .map(|(_, vertices)| vertices.iter().map(|&v| model.vertex_point(v)).collect())
             .collect()
     };
-    let mut best: Option<Embedding> = None;
+    let mut refined = Vec::with_capacity(placements.len());
     for (start, points) in placements.into_iter().enumerate() {
         let mut solver = Solver::new(model, fit, params.interpolation);
         for (i, &p) in points.iter().enumerate() {
@@ -358,19 +374,16 @@ pub fn embed(
         solver.swappable = swappable.clone();
         let (sweeps, converged) = solver.refine(params, &mut scratch, params.jumps);
         let stress = solver.total();
-        let embedding = Embedding {
+        refined.push(Embedding {
             distortion: solver.distortion(),
             stress,
             points: solver.points,
             iterations: sweeps,
             converged,
             start,
-        };
-        if best.as_ref().is_none_or(|b| embedding.stress < b.stress) {
-            best = Some(embedding);
-        }
+        });
     }
-    Ok(best.expect("at least one start"))
+    Ok(refined)
 }
 
 /// The multiresolution start: each placement's coarse points refined alone, ranked by their

@@ -22,7 +22,7 @@ mod model;
 mod start;
 
 pub use distance::{GmdsDistance, intrinsic_distance};
-pub use embed::{Embedding, GmdsParams, Weighting, embed, embed_from};
+pub use embed::{Embedding, GmdsParams, Weighting, embed, embed_from, embed_starts};
 pub use error::GmdsError;
 pub use interpolation::Interpolation;
 pub use model::{Model, SurfacePoint};
