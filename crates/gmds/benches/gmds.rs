@@ -204,6 +204,7 @@ fn main() {
         let mut all = Vec::new();
         let mut all_pairs = Vec::new();
         let mut misses = Vec::new();
+        let mut start_errors: Vec<[f64; 2]> = Vec::new();
         let mut direction_ms = Vec::new();
         let mut pair_ms = Vec::new();
         for &(class, names) in classes {
@@ -266,7 +267,7 @@ fn main() {
                 let error = plain.min(mirrored_error);
                 errors.push(100.0 * error);
                 if std::env::var_os("GMDS_BENCH_STARTS").is_some() {
-                    print_starts(x, y, &params, [&probe, &mirror]);
+                    start_errors.push(print_starts(x, y, &params, [&probe, &mirror]));
                 }
                 if std::env::var_os("GMDS_BENCH_DIAG").is_some() {
                     misses.push(diagnose(x, y, &params, &e, [&probe, &mirror], [&pe, &me]));
@@ -298,6 +299,15 @@ fn main() {
                 median(&pair_ms)
             );
         }
+        if !start_errors.is_empty() {
+            let n = start_errors.len() as f64;
+            println!(
+                "  {set}: the start kept (least stress) {:.2}% from the truth on average, the \
+                 start nearest it {:.2}%",
+                start_errors.iter().map(|e| e[0]).sum::<f64>() / n,
+                start_errors.iter().map(|e| e[1]).sum::<f64>() / n
+            );
+        }
         for search in [true, false] {
             let of: Vec<f64> = misses
                 .iter()
@@ -326,20 +336,26 @@ fn main() {
 
 /// Every start of the embedding of `x`'s probe into `y` refined (`GMDS_BENCH_STARTS=1`), with
 /// its stress and error: whether a start nearer the truth ended at a higher stress than the
-/// one kept (the criterion's miss) or none came near (the search's).
+/// one kept (the criterion's miss) or none came near (the search's). Returns the errors (%)
+/// of the start kept and of the start nearest the truth.
 fn print_starts(
     x: &common::Prepared,
     y: &common::Prepared,
     params: &GmdsParams,
     [probe, mirror]: [&[u32]; 2],
-) {
+) -> [f64; 2] {
     let refined = gmds::embed_starts(x.model.distances(), &y.model, params).unwrap();
-    let line: Vec<String> = refined
+    let scored: Vec<(f64, f64)> = refined
         .iter()
         .map(|e| {
             let error = common::mean_error(y, e, probe).min(common::mean_error(y, e, mirror));
-            format!("{}: {:.3e} / {:.2}%", e.start, e.stress, 100.0 * error)
+            (e.stress, 100.0 * error)
         })
+        .collect();
+    let line: Vec<String> = scored
+        .iter()
+        .enumerate()
+        .map(|(k, (stress, error))| format!("{k}: {stress:.3e} / {error:.2}%"))
         .collect();
     println!(
         "  {} -> {}: each start's stress / error: {}",
@@ -347,6 +363,12 @@ fn print_starts(
         y.name,
         line.join(", ")
     );
+    let kept = scored
+        .iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("a start");
+    let nearest = scored.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+    [kept.1, nearest]
 }
 
 /// The diagnosis of one embedding `e` of `x`'s probe into `y` (`GMDS_BENCH_DIAG=1`), from
