@@ -1047,6 +1047,30 @@ mod tests {
     }
 
     #[test]
+    fn the_embedding_is_the_refined_start_of_least_stress() {
+        let (model, target) = instance(3);
+        let params = GmdsParams {
+            n_probe: target.nrows(),
+            n_extremities: 4,
+            n_model_extremities: 8,
+            n_assignments: 8,
+            n_starts: 4,
+            ..GmdsParams::default()
+        };
+        // Here the least stress is not the first start's (the third's, at this seed).
+        let starts = embed_starts(target.view(), &model, &params).unwrap();
+        assert!(!starts.is_empty() && starts.len() <= params.n_starts);
+        for (k, start) in starts.iter().enumerate() {
+            assert_eq!(start.start, k);
+        }
+        let least = starts
+            .iter()
+            .min_by(|a, b| a.stress.total_cmp(&b.stress))
+            .unwrap();
+        assert_eq!(&embed(target.view(), &model, &params).unwrap(), least);
+    }
+
+    #[test]
     fn parameters_out_of_range_are_named() {
         let d = GmdsParams::default();
         for (bad, named) in [
