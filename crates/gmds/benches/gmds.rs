@@ -420,11 +420,12 @@ fn diagnose(
         "  off by over 10% (probe point: error %): {}",
         off.join(" ")
     );
+    // The probe's own distances (its first n_probe samples).
+    let dx = x.model.distances();
+    let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
+    let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
     {
         // Where the true images of the probe's extremities are among the model's.
-        let dx = x.model.distances();
-        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
-        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
         let probe_ext = gmds::extremities(block, params.n_extremities);
         let model_ext = y.model.extremities(params.n_model_extremities);
         let dy = y.model.distances();
@@ -455,9 +456,6 @@ fn diagnose(
         gmds::embed_from(x.model.distances(), &y.model, params, &truth_points).unwrap();
     let truth_error = common::mean_error(y, &from_truth, truth);
     if std::env::var_os("GMDS_BENCH_EXACT").is_some() {
-        let dx = x.model.distances();
-        let (top, _) = dx.split_at(ndarray::Axis(0), params.n_probe);
-        let (block, _) = top.split_at(ndarray::Axis(1), params.n_probe);
         println!(
             "  stress on the full surface (Sammon): found {:.5e}, from truth {:.5e}",
             exact_stress(y, e, block),

@@ -1011,17 +1011,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn refinement_never_raises_the_stress() {
-        let (model, target) = instance(2);
-        let params = GmdsParams {
+    /// A search sized for [`instance`]'s 12 probe points, refining `n_starts` starts.
+    fn small_search(target: &Array2<f64>, n_starts: usize) -> GmdsParams {
+        GmdsParams {
             n_probe: target.nrows(),
             n_extremities: 4,
             n_model_extremities: 8,
             n_assignments: 8,
-            n_starts: 2,
+            n_starts,
             ..GmdsParams::default()
-        };
+        }
+    }
+
+    #[test]
+    fn refinement_never_raises_the_stress() {
+        let (model, target) = instance(2);
+        let params = small_search(&target, 2);
         let scale = target.iter().copied().fold(0.0, f64::max);
         let weight = target.map(|&d| params.weighting.weight(d, scale));
         let fit = Fit {
@@ -1049,14 +1054,7 @@ mod tests {
     #[test]
     fn the_embedding_is_the_refined_start_of_least_stress() {
         let (model, target) = instance(3);
-        let params = GmdsParams {
-            n_probe: target.nrows(),
-            n_extremities: 4,
-            n_model_extremities: 8,
-            n_assignments: 8,
-            n_starts: 4,
-            ..GmdsParams::default()
-        };
+        let params = small_search(&target, 4);
         // Here the least stress is not the first start's (the third's, at this seed).
         let starts = embed_starts(target.view(), &model, &params).unwrap();
         assert!(!starts.is_empty() && starts.len() <= params.n_starts);
