@@ -354,11 +354,14 @@ fn print_starts(
         .collect();
     let line: Vec<String> = scored
         .iter()
+        .zip(&refined)
         .enumerate()
-        .map(|(k, (stress, error))| format!("{k}: {stress:.3e} / {error:.2}%"))
+        .map(|(k, ((stress, error), e))| {
+            format!("{k}: {stress:.3e} / {error:.2}% / {}", e.iterations)
+        })
         .collect();
     println!(
-        "  {} -> {}: each start's stress / error: {}",
+        "  {} -> {}: each start's stress / error / sweeps: {}",
         x.name,
         y.name,
         line.join(", ")

@@ -57,6 +57,13 @@ fn main() {
             },
         ),
         (
+            "Sammon weights",
+            GmdsParams {
+                weighting: gmds::Weighting::Sammon,
+                ..d
+            },
+        ),
+        (
             "uniform weights",
             GmdsParams {
                 weighting: gmds::Weighting::Uniform,

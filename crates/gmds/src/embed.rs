@@ -23,10 +23,13 @@
 //! of the coarsest points alternate with the continuous moves (the move that undoes two
 //! swapped extremities); the lowest stress wins.
 //!
-//! The stress is weighted by Sammon's `w_ij = s / δ_ij` by default: TOSCA's poses (and bodies
-//! in general) stretch geodesics roughly in proportion to their length, so uniform weights let
-//! a few long, noisy distances between extremities pull the whole embedding; measured on TOSCA
-//! the weights lower the correspondence error of the true basin (`cargo bench -p gmds`).
+//! The stress is weighted by `w_ij = (s / δ_ij)²` by default (elastic scaling, McGee 1966: each
+//! pair counts by its relative distortion `(d − δ) / δ`). A bent pose stretches geodesics
+//! roughly in proportion to their length, so a pair's residual has a spread proportional to δ
+//! and the inverse-variance weight is `1 / δ²`; uniform weights let a few long, noisy
+//! distances between extremities pull the whole embedding, and Sammon's `s / δ` is halfway.
+//! Measured with `cargo bench -p gmds` (26 TOSCA pose pairs): mean correspondence error 2.74%
+//! with elastic weights, 3.06% with Sammon's; the held-out Sumner pairs 2.24% against 2.59%.
 
 use ndarray::{ArrayView2, Axis};
 
@@ -93,7 +96,7 @@ pub struct GmdsParams {
 impl Default for GmdsParams {
     /// The paper's 100 probe points; three-point interpolation (half bilinear's error on short
     /// distances, see the crate docs); p = 2, the norm the GMDS papers minimise (p large is
-    /// noisier: one misplaced point decides it); Sammon weights (see the module docs); the
+    /// noisier: one misplaced point decides it); elastic weights (see the module docs); the
     /// cross term on, as eq. 12 has it. Six probe extremities are the tips of a body (four
     /// limbs, head, tail). Sixteen model extremities: the model's farthest-point order takes
     /// other points (ears, elbows) before some tips, and with twelve a tip of dog2 was missing
@@ -117,7 +120,7 @@ impl Default for GmdsParams {
             n_probe: 100,
             interpolation: Interpolation::ThreePoint,
             norm: 2.0,
-            weighting: Weighting::Sammon,
+            weighting: Weighting::Elastic,
             cross_term: true,
             n_extremities: 6,
             n_model_extremities: 16,
@@ -216,9 +219,11 @@ pub enum Weighting {
     /// `w = 1`: the GMDS papers' stress.
     #[default]
     Uniform,
-    /// `w = s / δ` (s the probe's diameter): Sammon's weights, which ask short distances to
-    /// be kept as well in proportion as long ones.
+    /// `w = s / δ` (s the probe's diameter): Sammon's weights.
     Sammon,
+    /// `w = (s / δ)²`: elastic scaling's weights, under which each pair counts by its relative
+    /// distortion, so short distances are asked to be kept as well in proportion as long ones.
+    Elastic,
 }
 
 impl Weighting {
@@ -227,12 +232,13 @@ impl Weighting {
         match self {
             Weighting::Uniform => "uniform",
             Weighting::Sammon => "sammon",
+            Weighting::Elastic => "elastic",
         }
     }
 
     /// The weighting of a name, as [`Weighting::name`] gives it.
     pub fn from_name(name: &str) -> Option<Self> {
-        [Weighting::Uniform, Weighting::Sammon]
+        [Weighting::Uniform, Weighting::Sammon, Weighting::Elastic]
             .into_iter()
             .find(|w| w.name() == name)
     }
@@ -241,7 +247,8 @@ impl Weighting {
         match self {
             Weighting::Uniform => 1.0,
             Weighting::Sammon if delta > 0.0 => scale / delta,
-            Weighting::Sammon => 0.0,
+            Weighting::Elastic if delta > 0.0 => (scale / delta).powi(2),
+            Weighting::Sammon | Weighting::Elastic => 0.0,
         }
     }
 }
@@ -964,6 +971,7 @@ mod tests {
         for (rule, weighting, p) in [
             (Interpolation::ThreePoint, Weighting::Uniform, 2.0),
             (Interpolation::ThreePoint, Weighting::Sammon, 2.0),
+            (Interpolation::ThreePoint, Weighting::Elastic, 2.0),
             (Interpolation::ThreePoint, Weighting::Uniform, 6.0),
             (Interpolation::Bilinear, Weighting::Sammon, 2.0),
             (Interpolation::Bilinear, Weighting::Uniform, 4.0),

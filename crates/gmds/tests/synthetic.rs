@@ -46,8 +46,8 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
         );
         let radius = model.model.diameter() / 300f64.sqrt();
         // The default search, the first one (placement from the extremities alone, no
-        // distribution cost, no ranking by the first points), both placements, and the coarse
-        // level with jumps.
+        // distribution cost, no ranking by the first points, with the Sammon weights of the
+        // results made with it), both placements, and the coarse level with jumps.
         for params in [
             params(40),
             GmdsParams {
@@ -55,6 +55,7 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
                 histogram_weight: 0.0,
                 n_model_extremities: 12,
                 n_searched: 0,
+                weighting: gmds::Weighting::Sammon,
                 ..params(40)
             },
             GmdsParams {

@@ -43,7 +43,7 @@ struct Keys {
     /// The exponent p of the distortion (2 to 64).
     #[serde(skip_serializing_if = "Option::is_none")]
     norm: Option<f64>,
-    /// `"sammon"` or `"uniform"` weights of the stress.
+    /// `"elastic"`, `"sammon"` or `"uniform"` weights of the stress.
     #[serde(skip_serializing_if = "Option::is_none")]
     weighting: Option<String>,
     /// Include dis(φ, ψ) of eq. 13.
@@ -120,8 +120,9 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
     };
     let weighting = match &keys.weighting {
         None => d.weighting,
-        Some(name) => gmds::Weighting::from_name(name)
-            .ok_or_else(|| anyhow!("weighting = \"{name}\": expected \"sammon\" or \"uniform\""))?,
+        Some(name) => gmds::Weighting::from_name(name).ok_or_else(|| {
+            anyhow!("weighting = \"{name}\": expected \"elastic\", \"sammon\" or \"uniform\"")
+        })?,
     };
     let placement = match &keys.placement {
         None => d.placement,
