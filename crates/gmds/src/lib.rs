@@ -9,10 +9,11 @@
 //! distances; [`intrinsic_distance`] does so both ways and adds the cross term of eq. 13;
 //! [`embed_from`] refines a given start (another method's correspondence).
 //!
-//! Measured on TOSCA (`cargo bench -p gmds`): 0.18 s per direction and 0.50 s per symmetric
-//! pair with the cross term on one core (median), against 30–60 s a pair in the paper's
-//! MATLAB; the embeddings' mean correspondence error is 3.06% of the diameter over 26 pose
-//! pairs (README.md lists each class).
+//! Measured on TOSCA (`cargo bench -p gmds`): the embeddings' mean correspondence error is
+//! 2.74% of the diameter over 26 pose pairs (README.md lists each class); 0.18 s per direction
+//! and 0.50 s per symmetric pair with the cross term on one core (median, with the Sammon
+//! weights of before at a quiet moment; the elastic weights of now took the same time as
+//! those when run one after the other), against 30–60 s a pair in the paper's MATLAB.
 
 mod distance;
 mod embed;

@@ -62,7 +62,8 @@ fn embeddings_find_the_true_correspondence_up_to_left_right_symmetry() {
         .copied()
         .fold(("", 0.0), |a, b| if b.1 > a.1 { b } else { a });
     // Issue 11's targets: a mean of at most 3% of the diameter and no class above 6% (measured
-    // on these pairs: 2.13% and cat's 3.26%). The benchmark scores three pairs a class.
+    // on these pairs: 1.82% and cat's 2.88%; 2.13% and 3.26% with Sammon weights). The
+    // benchmark scores three pairs a class.
     assert!(
         mean <= MEAN_BOUND && worst.1 <= CLASS_BOUND,
         "mean error {mean:.2}% of the diameter, worst {} at {:.2}%: {errors:?}",
@@ -107,10 +108,10 @@ fn within_class_distances_are_below_between_class_ones() {
 /// Classes whose two poses here are farther apart than one of them is from a wolf: TOSCA's
 /// cat0/cat1 and dog0/dog1 stretch geodesics (tails, necks) by more than a dog or a cat differs
 /// from TOSCA's wolf at 100 points into 1000. The criterion, not the search, decides it: their
-/// true correspondence, refined, is itself farther (cat 3.38 and dog 2.52 against 2.92 and
-/// 2.13 to a wolf), and the embeddings found are as far as it (within / nearest-other ratios
-/// 1.16 and 1.18 with the default start search, 1.16 and 1.12 with the first one; `cargo run
-/// --release -p gmds --example tosca_classes`). They are held to that, so a regression still
+/// true correspondence, refined, is itself farther (cat 3.74 and dog 2.81 against 3.05 and
+/// 2.38 to a wolf), and the embeddings found are as far as it (within / nearest-other ratios
+/// 1.22 and 1.18 with the defaults, 1.16 and 1.18 with Sammon weights; `cargo run --release
+/// -p gmds --example tosca_classes`). They are held to that, so a regression still
 /// fails; every other class must be nearer its own pose than any other shape.
 const CLOSE_TO_WOLVES: [&str; 2] = ["cat", "dog"];
 const CLOSE_TO_WOLVES_BOUND: f64 = 1.25;
