@@ -441,6 +441,8 @@ mod tests {
             n_anchors: 0,
             histogram_weight: 0.0,
             n_searched: 0,
+            // The weights of the records made with the first search.
+            weighting: gmds::Weighting::Sammon,
             ..gmds::GmdsParams::default()
         };
         assert_eq!(
