@@ -107,10 +107,12 @@ impl Default for GmdsParams {
     /// 15 points placed in sequence (the six tips and nine more: a few near each tip), and the
     /// best 32 are placed in full: with the search's cost alone choosing the 32, dog1 → dog2
     /// ended in a wrong basin (bench: mean error 3.15% against 3.06%, the dogs 4.49% against
-    /// 3.71%; 512 searched gave 3.05%, 16 placed in full 3.26%).
+    /// 3.71%; 512 searched gave 3.05%, 16 placed in full 3.26%; these search figures, and the
+    /// ones below, were measured with Sammon weights: `GMDS_WEIGHTING=sammon`).
     /// 32 placed in full keep each one's mirror image and the near-ties between limbs; four of
-    /// them are refined, which keeps a direction
-    /// under a quarter of a second at 100 into 1000 (`cargo bench -p gmds`). Sequential
+    /// them are refined, which kept a direction under a quarter of a second at 100 into 1000
+    /// at a quiet moment (`cargo bench -p gmds`; elastic weights take the same time as Sammon's
+    /// run one after the other, README.md). Sequential
     /// placement against all placed points: near points decide how a limb is turned. No
     /// coarse level and no jumps: on 26 TOSCA pose pairs the coarse level ranked starts worse
     /// (mean error 6.22% against 5.63% with the first search) and jumps gained little (5.51%)
