@@ -41,6 +41,33 @@ pub struct Shape {
     pub shortening: Option<datasets::GeodesicShortening>,
 }
 
+impl Shape {
+    /// An error unless the shape is one connected surface, for methods whose geodesics cannot
+    /// cross between components (farthest-point sampling and the sample mesh would cover the
+    /// component of the first sample only): it names the components' area shares and the
+    /// setting that keeps the largest.
+    pub fn require_one_component(&self) -> Result<()> {
+        let components = self.mesh.connected_components();
+        if components.len() == 1 {
+            return Ok(());
+        }
+        let mut areas = vec![0.0; components.len()];
+        for (t, a) in self.mesh.triangles().iter().zip(self.mesh.face_areas()) {
+            areas[components.vertex_component[t[0] as usize] as usize] += a;
+        }
+        let total: f64 = areas.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        let shares: Vec<String> = areas
+            .iter()
+            .map(|a| format!("{:.1}%", 100.0 * a / total))
+            .collect();
+        bail!(
+            "it has {} components (area shares {}) and geodesics do not cross between them, so this method would see one of them only: set [preprocess] components = \"keep-largest\" to compare the largest",
+            components.len(),
+            shares.join(", ")
+        )
+    }
+}
+
 /// Sources of the shortening report: 16 farthest-point sources reach every part of a shape
 /// (their covering radius is about a quarter of its diameter), so a weld that shortens paths
 /// anywhere shortens some of theirs; each costs two geodesic fields on the full mesh.

@@ -12,6 +12,8 @@
 mod codec;
 mod config;
 mod dataset;
+#[cfg(test)]
+mod golden;
 mod methods;
 mod outputs;
 mod pair_library;

@@ -99,10 +99,11 @@ pub fn recall<R: Record>(
             if found.contains_key(&(i, j)) {
                 continue;
             }
+            // That run may list the two the other way round: `get` turns its record round.
             if let (Some(a), Some(b)) = (position[i], position[j])
                 && let Some(record) = records.get(a, b)
             {
-                found.insert((i, j), record.clone());
+                found.insert((i, j), record.into_owned());
             }
         }
     }

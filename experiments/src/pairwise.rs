@@ -8,6 +8,7 @@
 //! fragment can never merge with the next record. Only the missing pairs are computed, so the
 //! result is bit for bit that of an uninterrupted run.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
@@ -31,6 +32,13 @@ pub trait Record: Clone + Send + Sync + 'static {
     fn encode(&self, out: &mut Encoder);
     /// Reads a record written by [`Record::encode`].
     fn decode(input: &mut Decoder) -> Option<Self>;
+    /// The record of the pair turned round: that of (j, i) made from that of (i, j). A
+    /// symmetric method keeps one record per pair, and [`PairRecords::get`] turns it round
+    /// when asked for the pair the other way, so a record with a direction inside it (GMDS's
+    /// two embeddings, each of one shape's probe into the other's model) swaps it here. A
+    /// record without one, or of a directed method (whose records are never turned round),
+    /// is its own reversal.
+    fn reversed(&self) -> Self;
 }
 
 /// A record that is just a distance and a convergence flag (methods that keep nothing else).
@@ -68,10 +76,13 @@ impl Record for Scalar {
             converged: input.bool()?,
         })
     }
+    fn reversed(&self) -> Self {
+        *self
+    }
 }
 
 /// The records of every pair of `n` shapes: `(i, j)` for `i != j`, or for a symmetric method
-/// only `i < j` (then `(j, i)` reads the same record).
+/// only `i < j` (then `(j, i)` reads that record turned round, [`Record::reversed`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairRecords<R> {
     n: usize,
@@ -88,8 +99,20 @@ impl<R: Record> PairRecords<R> {
             .collect()
     }
 
-    /// The record of the pair (`None` on the diagonal).
-    pub fn get(&self, i: usize, j: usize) -> Option<&R> {
+    /// The record of the pair (i, j), shape i first (`None` on the diagonal): for a symmetric
+    /// method and `i > j`, the record of (j, i) turned round.
+    pub fn get(&self, i: usize, j: usize) -> Option<Cow<'_, R>> {
+        if self.symmetric && i > j {
+            Some(Cow::Owned(self.stored(j, i)?.reversed()))
+        } else {
+            self.stored(i, j).map(Cow::Borrowed)
+        }
+    }
+
+    /// The record kept for the pair, as computed: for a symmetric method, that of (i, j)
+    /// with i < j whichever way round it is asked for. Only for what does not depend on the
+    /// direction (the distance of a symmetric method, the records' bytes).
+    fn stored(&self, i: usize, j: usize) -> Option<&R> {
         let (i, j) = if self.symmetric && i > j {
             (j, i)
         } else {
@@ -112,7 +135,7 @@ impl<R: Record> PairRecords<R> {
         for (i, j) in Self::pairs(first.n, first.symmetric) {
             let of_pair = parts
                 .iter()
-                .map(|p| p.get(i, j))
+                .map(|p| p.stored(i, j))
                 .collect::<Option<Vec<&R>>>()?;
             records[i * first.n + j] = Some(merge(&of_pair));
         }
@@ -129,10 +152,11 @@ impl<R: Record> PairRecords<R> {
         self.directed_matrix_by(R::distance)
     }
 
-    /// `distance(record of (i, j))` for every pair, zero on the diagonal.
+    /// `distance(record of (i, j))` for every pair, zero on the diagonal (a symmetric method's
+    /// distance does not depend on the direction, so its record is read as stored).
     pub fn directed_matrix_by(&self, distance: impl Fn(&R) -> f64) -> Array2<f64> {
         Array2::from_shape_fn((self.n, self.n), |(i, j)| {
-            self.get(i, j).map_or(0.0, &distance)
+            self.stored(i, j).map_or(0.0, &distance)
         })
     }
 
@@ -150,7 +174,7 @@ impl<R: Record> PairRecords<R> {
         let mut out = Encoder::new();
         out.usize(self.n).bool(self.symmetric);
         for (i, j) in Self::pairs(self.n, self.symmetric) {
-            self.get(i, j).expect("complete").encode(&mut out);
+            self.stored(i, j).expect("complete").encode(&mut out);
         }
         out.finish()
     }
@@ -466,6 +490,82 @@ mod tests {
         assert!(PairRecords::<Scalar>::decode(&bytes[..bytes.len() - 1], 5, true).is_none());
     }
 
+    /// A record that remembers which way round it was computed.
+    #[derive(Debug, Clone, PartialEq)]
+    struct Directed {
+        first: usize,
+        second: usize,
+    }
+
+    impl Record for Directed {
+        fn distance(&self) -> f64 {
+            1.0
+        }
+        fn converged(&self) -> bool {
+            true
+        }
+        fn encode(&self, out: &mut Encoder) {
+            out.usize(self.first).usize(self.second);
+        }
+        fn decode(input: &mut Decoder) -> Option<Self> {
+            Some(Self {
+                first: input.usize()?,
+                second: input.usize()?,
+            })
+        }
+        fn reversed(&self) -> Self {
+            Self {
+                first: self.second,
+                second: self.first,
+            }
+        }
+    }
+
+    #[test]
+    fn a_symmetric_record_asked_for_the_other_way_comes_turned_round() {
+        let dir = temp("turned");
+        let run = pairwise(
+            4,
+            true,
+            &dir.join("t.pairs"),
+            "t",
+            HashMap::new(),
+            &Stage::Hidden,
+            |i, j| {
+                assert!(i < j, "a symmetric method computes ({i}, {j})");
+                Ok(Directed {
+                    first: i,
+                    second: j,
+                })
+            },
+        )
+        .unwrap();
+        for i in 0..4 {
+            for j in (0..4).filter(|&j| j != i) {
+                let record = run.records.get(i, j).unwrap();
+                assert_eq!((record.first, record.second), (i, j));
+            }
+        }
+        // Directed records are read as computed.
+        let directed = pairwise(
+            3,
+            false,
+            &dir.join("d.pairs"),
+            "d",
+            HashMap::new(),
+            &Stage::Hidden,
+            |i, j| {
+                Ok(Directed {
+                    first: i,
+                    second: j,
+                })
+            },
+        )
+        .unwrap();
+        let record = directed.records.get(2, 0).unwrap();
+        assert_eq!((record.first, record.second), (2, 0));
+    }
+
     #[test]
     fn known_pairs_are_taken_and_not_computed() {
         let dir = temp("known");
@@ -494,6 +594,6 @@ mod tests {
         assert_eq!(run.known, 2, "the diagonal pair is not a pair");
         assert_eq!(run.computed, 10);
         assert_eq!(calls.load(Ordering::SeqCst), 10);
-        assert_eq!(run.records.get(3, 1), Some(&value(3, 1)));
+        assert_eq!(run.records.get(3, 1).as_deref(), Some(&value(3, 1)));
     }
 }

@@ -271,15 +271,17 @@ fn finish_method(
 }
 
 fn shapes_csv(shapes: &[Shape]) -> String {
-    let mut text = String::from("index,name,class,welded,n_vertices,n_triangles,source\n");
+    let mut text =
+        String::from("index,name,class,welded,n_vertices,n_triangles,n_components,source\n");
     for (i, s) in shapes.iter().enumerate() {
         text.push_str(&format!(
-            "{i},{},{},{},{},{},{}\n",
+            "{i},{},{},{},{},{},{},{}\n",
             s.name,
             s.class,
             s.welded,
             s.mesh.n_vertices(),
             s.mesh.n_triangles(),
+            s.mesh.connected_components().len(),
             s.source
         ));
     }
@@ -548,6 +550,24 @@ fn sweep_md(sweep: &Sweep) -> String {
     text
 }
 
+/// A line on the shapes' components: the shapes of several are named with their counts.
+fn components_md(shapes: &[Shape]) -> String {
+    let several: Vec<String> = shapes
+        .iter()
+        .map(|s| (s, s.mesh.connected_components().len()))
+        .filter(|&(_, n)| n > 1)
+        .map(|(s, n)| format!("{} ({n})", s.name))
+        .collect();
+    if several.is_empty() {
+        "Every shape is one connected surface.\n\n".to_string()
+    } else {
+        format!(
+            "Shapes of several components (`shapes.csv` has every count; intrinsic methods refuse them, extrinsic ones sample every component by its area): {}.\n\n",
+            several.join(", ")
+        )
+    }
+}
+
 fn report_md(
     config: &Config,
     shapes: &[Shape],
@@ -570,6 +590,7 @@ fn report_md(
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default()
     ));
+    text.push_str(&components_md(shapes));
     text.push_str("## Summary\n\n");
     text.push_str(&summary_md(results, false));
     text.push_str("\nEER: equal error rate of the ROC over all pairs i < j (see the `eval` crate's `roc` module). NN, FT, ST, DCG: retrieval scores of the Princeton Shape Benchmark.\n\n");

@@ -67,7 +67,7 @@ init = ["identity", "icp", "gmds"]
 kind = "joint"
 name = "joint-lambda"
 sweep = "scalar_lambda"
-scalar_lambda = [0.1, 10.0]
+scalar_lambda = [1.0, 10.0]
 n_samples = 100
 n_probe = 25
 n_coarse = 10
@@ -213,7 +213,7 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         .collect();
     assert_eq!(
         sweep_rows.iter().map(|r| (r[0], r[1])).collect::<Vec<_>>(),
-        [("0.1", "joint-lambda-0.1"), ("10", "joint-lambda-10")],
+        [("1", "joint-lambda-1"), ("10", "joint-lambda-10")],
         "{sweep}"
     );
     let summary_text = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
@@ -504,7 +504,14 @@ fn config_errors_name_the_key() {
         other_samples.contains("init = \"gmds\": its n_samples is 100"),
         "{other_samples}"
     );
-    let scalar_sweep = run_err(&TINY.replace("scalar_lambda = [0.1, 10.0]", "scalar_lambda = 0.1"));
+    let not_swept =
+        run_err(&TINY.replace("scalar_lambda = [1.0, 10.0]", "scalar_lambda = [0.1, 10.0]"));
+    assert!(
+        not_swept.contains("joint-lambda")
+            && not_swept.contains("scalar_lambda = 0.1 is not one of lambdas = [1.0, 10.0]"),
+        "{not_swept}"
+    );
+    let scalar_sweep = run_err(&TINY.replace("scalar_lambda = [1.0, 10.0]", "scalar_lambda = 0.1"));
     assert!(
         scalar_sweep.contains("joint-lambda")
             && scalar_sweep

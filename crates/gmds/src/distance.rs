@@ -60,6 +60,9 @@ pub fn intrinsic_distance(
         embed_from(y.distances(), x, params, &inverse(y, x, &forward, params))?;
     let forward_from_backward =
         embed_from(x.distances(), y, params, &inverse(x, y, &backward, params))?;
+    // The pair (Y, X) meets the same three candidates, the last two in the other order; a tie
+    // in the distance is broken by the summed stress, which is the same either way round, so
+    // that the result does not depend on which shape came first.
     let mut best: Option<GmdsDistance> = None;
     for (phi, psi) in [
         (&forward, &backward),
@@ -68,7 +71,12 @@ pub fn intrinsic_distance(
     ] {
         let cross = cross_distortion(x, y, phi, psi, params);
         let distance = 0.5 * phi.distortion.max(psi.distortion).max(cross);
-        if best.as_ref().is_none_or(|b| distance < b.distance) {
+        let better = best.as_ref().is_none_or(|b| {
+            distance < b.distance
+                || (distance == b.distance
+                    && phi.stress + psi.stress < b.forward.stress + b.backward.stress)
+        });
+        if better {
             best = Some(GmdsDistance {
                 distance,
                 forward: phi.clone(),
@@ -115,12 +123,16 @@ fn cross_distortion(
     let rule = params.interpolation;
     let (nx, ny) = (forward.points.len(), backward.points.len());
     let scale = x.diameter().max(y.diameter()).max(f64::MIN_POSITIVE);
-    let mut sum = 0.0;
+    let mut terms = Vec::with_capacity(nx * ny);
     for (i, &phi_x) in forward.points.iter().enumerate() {
         for (j, &psi_y) in backward.points.iter().enumerate() {
             let r = x.distance_to_sample(i, psi_y, rule) - y.distance_to_sample(j, phi_x, rule);
-            sum += (r / scale).abs().powf(params.norm);
+            terms.push((r / scale).abs().powf(params.norm));
         }
     }
+    // Summed in ascending order: (Y, X) has the same terms in another order, and a fixed
+    // order makes its sum the same to the bit.
+    terms.sort_unstable_by(f64::total_cmp);
+    let sum: f64 = terms.iter().sum();
     scale * (sum / (nx * ny) as f64).powf(1.0 / params.norm)
 }

@@ -171,8 +171,30 @@ impl GmdsParams {
                 "at least n_extremities",
             );
         }
-        if self.n_assignments == 0 {
-            return bad("n_assignments", "0".into(), "at least 1");
+        // The pruned search may visit every injective assignment, M! / (M − E)!: the default
+        // (E = 6 of M = 16) is 5.8e6, and the bound keeps a pair's search to minutes.
+        let assignments = (0..self.n_extremities)
+            .map(|k| self.n_model_extremities.saturating_sub(k) as f64)
+            .product::<f64>();
+        if assignments > MAX_ASSIGNMENTS {
+            return bad(
+                "n_extremities",
+                format!(
+                    "{} (with n_model_extremities = {}: {assignments:.2e} assignments to search)",
+                    self.n_extremities, self.n_model_extremities
+                ),
+                "at most 1e9 assignments, n_model_extremities! / (n_model_extremities - n_extremities)!",
+            );
+        }
+        if self.n_assignments == 0 || self.n_assignments > MAX_KEPT {
+            return bad(
+                "n_assignments",
+                self.n_assignments.to_string(),
+                "between 1 and 4096",
+            );
+        }
+        if self.n_searched > MAX_KEPT {
+            return bad("n_searched", self.n_searched.to_string(), "at most 4096");
         }
         if self.n_searched != 0 && self.n_searched < self.n_assignments {
             return bad(
@@ -191,22 +213,31 @@ impl GmdsParams {
                 "between 1 and n_assignments",
             );
         }
-        if self.n_coarse != 0 && self.n_coarse < 2 * self.n_extremities {
+        if self.n_coarse != 0
+            && (self.n_coarse < 2 * self.n_extremities || self.n_coarse > self.n_probe)
+        {
             return bad(
                 "n_coarse",
                 self.n_coarse.to_string(),
-                "0 or at least twice n_extremities",
+                "0, or from twice n_extremities to n_probe",
             );
         }
-        if !(self.histogram_weight >= 0.0 && self.histogram_weight.is_finite()) {
+        // The distribution cost is of the order of the stress among the extremities: a weight
+        // far beyond 1 leaves the stress no say, and one near the largest float makes every
+        // cost infinite.
+        if !(0.0..=MAX_HISTOGRAM_WEIGHT).contains(&self.histogram_weight) {
             return bad(
                 "histogram_weight",
                 self.histogram_weight.to_string(),
-                "finite and at least 0",
+                "from 0 to 1e6",
             );
         }
-        if self.max_iterations == 0 {
-            return bad("max_iterations", "0".into(), "at least 1");
+        if self.max_iterations == 0 || self.max_iterations > MAX_SWEEPS {
+            return bad(
+                "max_iterations",
+                self.max_iterations.to_string(),
+                "between 1 and 100000",
+            );
         }
         if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
             return bad("tolerance", self.tolerance.to_string(), "in (0, 1)");
@@ -214,6 +245,15 @@ impl GmdsParams {
         Ok(())
     }
 }
+
+/// The most assignments [`GmdsParams::check`] lets the extremity search visit.
+const MAX_ASSIGNMENTS: f64 = 1e9;
+/// The most assignments kept by the search or placed in full.
+const MAX_KEPT: usize = 4096;
+/// The largest distribution-cost weight.
+const MAX_HISTOGRAM_WEIGHT: f64 = 1e6;
+/// The most sweeps of a round.
+const MAX_SWEEPS: usize = 100_000;
 
 /// The weights of the stress's pairs, by their probe distance δ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -282,10 +322,10 @@ pub fn embed(
 ) -> Result<Embedding, GmdsError> {
     let refined = embed_starts(probe, model, params)?;
     // The first of equal stresses: the better-scored start.
-    Ok(refined
+    refined
         .into_iter()
         .min_by(|a, b| a.stress.total_cmp(&b.stress))
-        .expect("at least one start"))
+        .ok_or(GmdsError::NoStart)
 }
 
 /// Every start [`embed`] refines, refined, in the order the search scored them (`start`):
@@ -1057,8 +1097,31 @@ mod tests {
                 before = now;
             }
         }
+        // The embedding's stress and distortion are what its points give, recomputed here
+        // pair by pair from the model's distances.
         let embedding = embed(target.view(), &model, &params).unwrap();
-        assert!(embedding.stress.is_finite() && embedding.distortion >= 0.0);
+        let n = target.nrows();
+        let (mut stress, mut sum, mut pairs) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            for j in i + 1..n {
+                let (u, v) = (embedding.points[i], embedding.points[j]);
+                let r = model.distance(u, v, params.interpolation) - target[[i, j]];
+                stress += weight[[i, j]] * r * r;
+                sum += r * r;
+                pairs += 1.0;
+            }
+        }
+        let distortion = (sum / pairs).sqrt();
+        assert!(
+            (embedding.stress - stress).abs() <= 1e-9 * stress,
+            "stress {} against {stress} recomputed",
+            embedding.stress
+        );
+        assert!(
+            (embedding.distortion - distortion).abs() <= 1e-9 * distortion,
+            "distortion {} against {distortion} recomputed",
+            embedding.distortion
+        );
     }
 
     #[test]
@@ -1071,11 +1134,47 @@ mod tests {
         for (k, start) in starts.iter().enumerate() {
             assert_eq!(start.start, k);
         }
+        // Not the first start: the search's order is not the refined stresses' order, so a
+        // choice of the first would differ.
         let least = starts
             .iter()
             .min_by(|a, b| a.stress.total_cmp(&b.stress))
             .unwrap();
-        assert_eq!(&embed(target.view(), &model, &params).unwrap(), least);
+        assert_ne!(
+            least.start, 0,
+            "this seed's least stress is a later start's"
+        );
+        assert_eq!(
+            embed(target.view(), &model, &params).unwrap().start,
+            least.start
+        );
+    }
+
+    /// A probe that is a set of the model's own samples embeds back with little distortion:
+    /// the planted answer (of none, or an isometric copy of it) is found to within 1% of the
+    /// diameter (0.37% here; the refinement stops at its relative tolerance).
+    #[test]
+    fn a_probe_of_model_samples_embeds_without_distortion() {
+        let model = crate::model::tests::flat(7);
+        let planted: Vec<usize> = (0..12).map(|i| (5 * i + 2) % model.n_vertices()).collect();
+        let d = model.distances();
+        let target = Array2::from_shape_fn((12, 12), |(i, j)| d[[planted[i], planted[j]]]);
+        // A search wider than `small_search`'s, which on this symmetric grid ends 6% of the
+        // diameter away (0.49).
+        let params = GmdsParams {
+            n_model_extremities: 16,
+            n_assignments: 32,
+            n_starts: 8,
+            ..small_search(&target, 4)
+        };
+        // Started away from the answer: the search's starts place the points anew.
+        let embedding = embed(target.view(), &model, &params).unwrap();
+        assert!(
+            embedding.distortion < 0.01 * model.diameter(),
+            "distortion {} of a diameter {}",
+            embedding.distortion,
+            model.diameter()
+        );
     }
 
     #[test]
@@ -1099,6 +1198,45 @@ mod tests {
                     ..d
                 },
                 "histogram_weight = -1",
+            ),
+            // Weights and sizes that pass as numbers but make every cost infinite or the
+            // search endless.
+            (
+                GmdsParams {
+                    histogram_weight: 1e308,
+                    ..d
+                },
+                "histogram_weight = 1000000000",
+            ),
+            (
+                GmdsParams {
+                    n_extremities: 10,
+                    n_model_extremities: 40,
+                    ..d
+                },
+                "n_extremities = 10 (with n_model_extremities = 40",
+            ),
+            (
+                GmdsParams {
+                    n_assignments: 5000,
+                    n_starts: 4,
+                    ..d
+                },
+                "n_assignments = 5000",
+            ),
+            (
+                GmdsParams {
+                    n_searched: 10_000,
+                    ..d
+                },
+                "n_searched = 10000",
+            ),
+            (
+                GmdsParams {
+                    max_iterations: 1 << 20,
+                    ..d
+                },
+                "max_iterations = 1048576",
             ),
         ] {
             let message = bad.check().unwrap_err().to_string();

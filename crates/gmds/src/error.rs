@@ -30,6 +30,11 @@ pub enum GmdsError {
     /// A sample mesh without triangles has no surface to embed into.
     #[error("the model's sample mesh has no triangles")]
     NoTriangles,
+    /// The start search kept no assignment: every one had an infinite or undefined cost.
+    #[error(
+        "no start of the extremity search has a finite cost (coincident or nearly coincident probe samples make the stress weights infinite)"
+    )]
+    NoStart,
     /// A parameter outside its range.
     #[error("GMDS parameter {name} = {value} is out of range: {expected}")]
     Parameter {

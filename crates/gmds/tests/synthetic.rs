@@ -1,10 +1,9 @@
-//! GMDS on the generated shapes of the datasets crate (no data needed): self-embedding, rigid
-//! invariance, and classes.
+//! GMDS on the generated shapes of the datasets crate (no data needed): self-embedding, the
+//! same distance either way round, and classes.
 
 mod common;
 
 use gmds::{GmdsParams, Placement, intrinsic_distance};
-use mesh::RigidMotion;
 
 fn shapes(n_poses: usize) -> Vec<datasets::SyntheticShape> {
     datasets::generate(&datasets::SyntheticParams {
@@ -82,21 +81,12 @@ fn a_shape_embeds_into_another_sampling_of_itself_with_little_distortion() {
     }
 }
 
+/// d(Y, X) is d(X, Y) with the two embeddings swapped, to the bit: the runner keeps one record
+/// per pair and reads it either way round, so a run that lists the shapes the other way must
+/// find what it would have computed.
 #[test]
-fn a_rigid_motion_does_not_change_the_distance() {
+fn the_distance_either_way_round_is_the_same_to_the_bit() {
     let all = shapes(2);
-    let (a, b) = (&all[0], &all[1]);
-    let motion = rotation_about([1.0, 2.0, 3.0], 0.7, [0.5, -2.0, 4.0]);
-    let moved = a
-        .mesh
-        .with_positions(
-            a.mesh
-                .positions()
-                .iter()
-                .map(|&p| motion.apply(p))
-                .collect(),
-        )
-        .unwrap();
     let m = |mesh: &mesh::Mesh| {
         common::prepare_mesh(
             String::new(),
@@ -106,18 +96,18 @@ fn a_rigid_motion_does_not_change_the_distance() {
             0,
         )
     };
-    let (pa, pm, pb) = (m(&a.mesh), m(&moved), m(&b.mesh));
-    let p = params(30);
-    let d = intrinsic_distance(&pa.model, &pb.model, &p)
-        .unwrap()
-        .distance;
-    let d_moved = intrinsic_distance(&pm.model, &pb.model, &p)
-        .unwrap()
-        .distance;
-    assert!(
-        (d - d_moved).abs() <= 1e-6 * d.max(1e-12),
-        "{d} before the motion, {d_moved} after"
-    );
+    // Two poses of a class and two shapes of different classes.
+    for (a, b) in [(0, 1), (0, 2)] {
+        let (pa, pb) = (m(&all[a].mesh), m(&all[b].mesh));
+        let p = params(30);
+        let ab = intrinsic_distance(&pa.model, &pb.model, &p).unwrap();
+        let ba = intrinsic_distance(&pb.model, &pa.model, &p).unwrap();
+        assert!(ab.cross.is_some(), "the default has the cross term");
+        assert_eq!(ab.distance.to_bits(), ba.distance.to_bits(), "{a}, {b}");
+        assert_eq!(ab.cross.map(f64::to_bits), ba.cross.map(f64::to_bits));
+        assert_eq!(ab.forward, ba.backward);
+        assert_eq!(ab.backward, ba.forward);
+    }
 }
 
 #[test]
@@ -161,30 +151,5 @@ fn shapes_are_nearest_to_their_own_class() {
             "{}: nearest of its class {within}, of another class {between}",
             all[i].name
         );
-    }
-}
-
-/// The rotation by `angle` about `axis` (Rodrigues), then a translation.
-fn rotation_about(axis: [f64; 3], angle: f64, translation: [f64; 3]) -> RigidMotion {
-    let k = mesh::vec3::normalized(axis);
-    let (s, c) = angle.sin_cos();
-    let mut rotation = [[0.0; 3]; 3];
-    for (i, row) in rotation.iter_mut().enumerate() {
-        for (j, r) in row.iter_mut().enumerate() {
-            let cross = match (i, j) {
-                (0, 1) => -k[2],
-                (0, 2) => k[1],
-                (1, 0) => k[2],
-                (1, 2) => -k[0],
-                (2, 0) => -k[1],
-                (2, 1) => k[0],
-                _ => 0.0,
-            };
-            *r = if i == j { c } else { 0.0 } + s * cross + (1.0 - c) * k[i] * k[j];
-        }
-    }
-    RigidMotion {
-        rotation,
-        translation,
     }
 }

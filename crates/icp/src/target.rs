@@ -27,7 +27,12 @@ impl IcpTarget {
         if let Some(n) = &normals {
             assert_eq!(n.len(), points.len(), "one normal per point");
         }
-        let tree: Tree = (&points).into();
+        // One item per position: kiddo's buckets cannot hold more than 32 items at one
+        // position, and a closest point is the same whichever of coincident points answers.
+        let mut tree = Tree::with_capacity(points.len());
+        for &i in &mesh::Coincident::of(&points).first {
+            tree.add(&points[i], i as u64);
+        }
         let (centroid, axes) = principal_frame(&points);
         Self {
             points,
@@ -87,4 +92,33 @@ pub fn principal_frame(points: &[[f64; 3]]) -> ([f64; 3], [[f64; 3]; 3]) {
     let column = |k: usize| [vectors[0][k], vectors[1][k], vectors[2][k]];
     let (x, y) = (column(order[0]), column(order[1]));
     (centroid, [x, y, vec3::cross(x, y)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::IcpTarget;
+
+    /// 40 points at one place (more than a k-d tree bucket holds) and a few others: the
+    /// target is built and its closest points are a linear scan's.
+    #[test]
+    fn forty_coincident_points_are_one_position() {
+        let mut points = vec![[0.25, -1.0, 3.0]; 40];
+        points.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 2.0, 1.0]]);
+        let target = IcpTarget::new(points.clone(), None);
+        let mut rng = mesh::SplitMix64::new(4);
+        for _ in 0..100 {
+            let p = [0, 1, 2].map(|_| rng.next_f64() * 6.0 - 3.0);
+            let (index, d2) = target.closest(p);
+            let slow = points
+                .iter()
+                .map(|q| mesh::vec3::dot(mesh::vec3::sub(p, *q), mesh::vec3::sub(p, *q)))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(d2, slow);
+            let q = points[index];
+            assert_eq!(
+                d2,
+                mesh::vec3::dot(mesh::vec3::sub(p, q), mesh::vec3::sub(p, q))
+            );
+        }
+    }
 }

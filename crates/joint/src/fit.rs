@@ -89,23 +89,30 @@ impl JointParams {
                 expected,
             })
         };
-        if self.max_outer == 0 {
-            return bad("max_outer", "0".into(), "at least 1");
-        }
-        if self.max_inner == 0 {
-            return bad("max_inner", "0".into(), "at least 1");
-        }
-        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+        // Each outer iteration is an all-pairs Dijkstra on the probe: beyond ten thousand a
+        // λ's fit takes hours, which is an error of the config, not a wish.
+        if self.max_outer == 0 || self.max_outer > 10_000 {
             return bad(
-                "tolerance",
-                self.tolerance.to_string(),
-                "a finite number ≥ 0",
+                "max_outer",
+                self.max_outer.to_string(),
+                "between 1 and 10000",
             );
         }
+        if self.max_inner == 0 || self.max_inner > 10_000 {
+            return bad(
+                "max_inner",
+                self.max_inner.to_string(),
+                "between 1 and 10000",
+            );
+        }
+        // A share of the probe's diameter: at 1 or more every fit stops at once.
+        if !(self.tolerance >= 0.0 && self.tolerance < 1.0) {
+            return bad("tolerance", self.tolerance.to_string(), "in [0, 1)");
+        }
         if let ClosestPoint::InverseDistance { k } = self.closest
-            && k == 0
+            && !(1..=64).contains(&k)
         {
-            return bad("k", "0".into(), "at least 1 nearest point");
+            return bad("k", k.to_string(), "between 1 and 64 nearest points");
         }
         Ok(())
     }
@@ -367,19 +374,39 @@ mod tests {
         Model::new(points, vec![[0, 1, 2], [0, 2, 3]]).expect("sound")
     }
 
+    /// Started with every point moved at random (a tenth of the spacing), the probe finds its
+    /// way back onto itself: both terms fall by orders of magnitude from the start's. (From
+    /// the optimum itself a solver that did nothing would pass, since `fit` returns the best
+    /// iterate it saw.)
     #[test]
-    fn the_probe_fits_itself_at_zero_cost() {
+    fn the_probe_fits_itself_from_a_perturbed_start() {
         let probe = grid(5);
         let model = Model::new(probe.positions().to_vec(), probe.triangles().to_vec()).unwrap();
+        let mut rng = mesh::SplitMix64::new(7);
+        let start: Vec<[f64; 3]> = probe
+            .positions()
+            .iter()
+            .map(|p| p.map(|c| c + 0.1 * (rng.next_f64() - 0.5)))
+            .collect();
+        let tight = |solver| JointParams {
+            solver,
+            tolerance: 1e-6,
+            max_outer: 100,
+            ..JointParams::default()
+        };
         for solver in [Solver::ConjugateGradient, Solver::Lbfgs] {
-            let params = JointParams {
-                solver,
-                ..JointParams::default()
-            };
-            let fit = fit(&probe, &model, probe.positions(), 1.0, &params).unwrap();
-            assert_eq!(fit.terms.intrinsic, 0.0);
-            assert_eq!(fit.terms.extrinsic, 0.0);
-            assert!(fit.converged);
+            let first = terms(&probe, &model, &start, &tight(solver)).unwrap();
+            let fitted = fit(&probe, &model, &start, 1.0, &tight(solver)).unwrap();
+            let (before, after) = (
+                first.intrinsic + first.extrinsic,
+                fitted.terms.intrinsic + fitted.terms.extrinsic,
+            );
+            assert!(before > 1e-4, "{solver:?}: the start is off ({before})");
+            assert!(
+                after < 1e-3 * before,
+                "{solver:?}: cost {after} from {before} at the start: {:?}",
+                fitted.terms
+            );
         }
     }
 

@@ -37,9 +37,13 @@ impl ClosestPoint {
 pub struct Model {
     points: Vec<[f64; 3]>,
     triangles: Vec<[u32; 3]>,
+    /// The points on a triangle, one per position (kiddo's buckets cannot hold more than 32
+    /// items at one position).
     point_tree: KdTree<f64, 3>,
-    /// Triangles no larger than `small_radius` around their centre, by centre.
+    /// Triangles no larger than `small_radius` around their centre, by centre: an item is an
+    /// index into `small_groups`, the triangles of one centre.
     small_tree: KdTree<f64, 3>,
+    small_groups: Vec<Vec<u32>>,
     small_radius: f64,
     /// The rest (long bridges, slivers): tested on every query.
     large: Vec<u32>,
@@ -66,11 +70,18 @@ impl Model {
             });
         }
         let mut on_surface = vec![false; n];
-        let mut point_tree = KdTree::new();
         for &v in triangles.iter().flatten() {
-            if !on_surface[v as usize] {
-                on_surface[v as usize] = true;
-                point_tree.add(&points[v as usize], v as u64);
+            on_surface[v as usize] = true;
+        }
+        // Coincident points are one point to a closest-point query: the first stands for all.
+        let coincident = mesh::Coincident::of(&points);
+        let mut point_tree = KdTree::new();
+        let mut in_tree = vec![false; coincident.first.len()];
+        for v in (0..n).filter(|&v| on_surface[v]) {
+            let g = coincident.group[v];
+            if !in_tree[g] {
+                in_tree[g] = true;
+                point_tree.add(&points[v], v as u64);
             }
         }
         let spheres: Vec<([f64; 3], f64)> = triangles
@@ -91,20 +102,24 @@ impl Model {
         let mut radii: Vec<f64> = spheres.iter().map(|s| s.1).collect();
         radii.sort_by(f64::total_cmp);
         let small_radius = 4.0 * radii[radii.len() / 2];
+        let (small, large): (Vec<u32>, Vec<u32>) =
+            (0..triangles.len() as u32).partition(|&t| spheres[t as usize].1 <= small_radius);
+        let centres: Vec<[f64; 3]> = small.iter().map(|&t| spheres[t as usize].0).collect();
+        let coincident = mesh::Coincident::of(&centres);
+        let mut small_groups = vec![Vec::new(); coincident.first.len()];
+        for (k, &t) in small.iter().enumerate() {
+            small_groups[coincident.group[k]].push(t);
+        }
         let mut small_tree = KdTree::new();
-        let mut large = Vec::new();
-        for (t, (centre, radius)) in spheres.iter().enumerate() {
-            if *radius <= small_radius {
-                small_tree.add(centre, t as u64);
-            } else {
-                large.push(t as u32);
-            }
+        for (g, &k) in coincident.first.iter().enumerate() {
+            small_tree.add(&centres[k], g as u64);
         }
         Ok(Self {
             points,
             triangles,
             point_tree,
             small_tree,
+            small_groups,
             small_radius,
             large,
         })
@@ -146,8 +161,9 @@ impl Model {
             .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
         let triangles = candidates
             .iter()
-            .map(|c| c.item as usize)
-            .chain(self.large.iter().map(|&t| t as usize));
+            .flat_map(|c| &self.small_groups[c.item as usize])
+            .chain(&self.large)
+            .map(|&t| t as usize);
         for t in triangles {
             let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
             let (q, inside) = closest_in_triangle(z, a, b, c);
@@ -325,6 +341,36 @@ mod tests {
         // The paper's rule lands on a sample when z sits on it.
         let on = model.closest(points[30], ClosestPoint::InverseDistance { k: 4 });
         assert_eq!(on, points[30]);
+    }
+
+    /// 40 points at one place, and 40 triangles on them with one centre: more than a k-d tree
+    /// bucket holds at one position. The model is built and answers as a linear scan does.
+    #[test]
+    fn forty_coincident_points_and_centres_are_one_position() {
+        let mut points = vec![[0.5, 0.5, 0.0]; 40];
+        points.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 2.0, 1.0]]);
+        let mut triangles: Vec<[u32; 3]> = (0..40).map(|k| [k, 40, 41]).collect();
+        triangles.push([40, 41, 42]);
+        let model = Model::new(points.clone(), triangles.clone()).unwrap();
+        let mut rng = SplitMix64::new(9);
+        for _ in 0..100 {
+            let z = [
+                rng.next_f64() * 3.0 - 0.5,
+                rng.next_f64() * 3.0 - 0.5,
+                rng.next_f64() * 2.0 - 0.5,
+            ];
+            let fast = vec3::distance(z, model.closest(z, ClosestPoint::Surface));
+            let slow = triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|v| points[v as usize]);
+                    vec3::distance(z, closest_on_triangle(z, a, b, c))
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!((fast - slow).abs() < 1e-12, "{fast} vs {slow}");
+            let averaged = model.closest(z, ClosestPoint::InverseDistance { k: 3 });
+            assert!(averaged.iter().all(|c| c.is_finite()));
+        }
     }
 
     #[test]

@@ -8,18 +8,60 @@ mod common;
 
 use joint::{JointParams, default_lambdas, fit, frontier};
 
+/// The probe's samples are the first of the model's (farthest-point order), so X itself lies
+/// on the model at zero cost. Started from X moved rigidly off it (a few degrees and a few
+/// percent of the diameter: no stretch, only misfit), the fit brings it back: d_ext falls by
+/// orders of magnitude while d_int stays near zero. (Started at X itself, a solver that did
+/// nothing would pass, since `fit` returns the best iterate it saw.)
 #[test]
-fn a_shape_fits_its_own_samples_at_zero_cost() {
+fn a_shape_moved_off_its_own_samples_fits_back() {
     let Some(data) = testdata::data_dir("joint TOSCA tests") else {
         return;
     };
     let shape = common::tosca(&data, "cat0");
-    let x = shape.probe.positions().to_vec();
-    let fitted = fit(&shape.probe, &shape.model, &x, 1.0, &JointParams::default()).unwrap();
-    // The probe's samples are the first of the model's (farthest-point order), so Z = X lies
-    // on the model's vertices and keeps its own graph distances.
-    assert_eq!(fitted.terms.intrinsic, 0.0);
-    assert!(fitted.terms.extrinsic < 1e-20, "{:?}", fitted.terms);
+    let x = shape.probe.positions();
+    let (lo, hi) = bounds(x);
+    let diagonal = mesh::vec3::distance(lo, hi);
+    let centre = mesh::vec3::scale(mesh::vec3::add(lo, hi), 0.5);
+    let (s, c) = 0.05f64.sin_cos();
+    let moved: Vec<[f64; 3]> = x
+        .iter()
+        .map(|&p| {
+            let q = mesh::vec3::sub(p, centre);
+            let r = [c * q[0] - s * q[1], s * q[0] + c * q[1], q[2]];
+            mesh::vec3::add(mesh::vec3::add(r, centre), [0.02 * diagonal, 0.0, 0.0])
+        })
+        .collect();
+    let params = JointParams::default();
+    let start = joint::terms(&shape.probe, &shape.model, &moved, &params).unwrap();
+    let fitted = fit(&shape.probe, &shape.model, &moved, 1.0, &params).unwrap();
+    eprintln!("cat0 moved: {start:?} -> {:?}", fitted.terms);
+    assert!(
+        start.intrinsic < 1e-20 && start.extrinsic > 0.0,
+        "{start:?}"
+    );
+    assert!(
+        fitted.terms.extrinsic < 1e-2 * start.extrinsic,
+        "{:?} from {start:?}",
+        fitted.terms
+    );
+    assert!(
+        fitted.terms.intrinsic < 1e-2 * start.extrinsic,
+        "{:?} from {start:?}",
+        fitted.terms
+    );
+}
+
+fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
 }
 
 /// Along the default sweep (13 values of λ from 10⁻² to 10², from the identity start) the

@@ -5,6 +5,7 @@
 //!
 //! This crate knows nothing of any shape-comparison method.
 
+pub mod coincident;
 pub mod error;
 pub mod io;
 mod mesh;
@@ -15,6 +16,7 @@ pub mod rng;
 pub mod sampling;
 pub mod vec3;
 
+pub use coincident::Coincident;
 pub use error::{Location, MeshError, Position};
 pub use io::{MeshFormat, read_mesh, write_mesh};
 pub use mesh::{Adjacency, BoundingBox, Components, EdgeCounts, Mesh, ScaleNormalization};

@@ -123,7 +123,7 @@ impl Method for D2 {
     fn describe_key(&self) -> String {
         let p = &self.params;
         let points = match &self.sampling {
-            Sampling::FarthestPoint(fps) => fps.cache_key(),
+            Sampling::FarthestPoint(fps) => fps.every_component_key(),
             _ => format!("area n={}", p.n_points),
         };
         format!("d2 v2 {points} pairs={} seed={}", p.n_pairs, p.seed)

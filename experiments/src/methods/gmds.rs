@@ -252,6 +252,15 @@ impl Record for GmdsRecord {
             cross: has_cross.then_some(cross),
         })
     }
+    /// (j, i) from (i, j): j's probe into i's model becomes the forward embedding.
+    fn reversed(&self) -> Self {
+        Self {
+            value: self.value,
+            forward: self.backward.clone(),
+            backward: self.forward.clone(),
+            cross: self.cross,
+        }
+    }
 }
 
 /// A shape as GMDS sees it: its model, and what the shared sampled-surface entry holds besides
@@ -277,9 +286,14 @@ fn shape_of(surface: SampledSurface) -> Result<GmdsShape> {
     })
 }
 
-/// The key of a pair's record: the parameters of the first search ("v1") as it printed them,
-/// then each parameter added since, where it differs from what that search did, so that the
-/// records made before a parameter existed stay valid. `n_coarse` and `jumps` were added
+/// The version of GMDS's records: bump it when their content changes for the same parameters
+/// (the golden test in `src/golden.rs` fails until it is). v2: the cross term summed in a fixed
+/// order, so that a pair gives the same record either way round.
+const GMDS_KEY_VERSION: &str = "gmds v2";
+
+/// The key of a pair's record: the version, the parameters of the first search as it printed
+/// them, then each parameter added since, where it differs from what that search did, so that
+/// the records made before a parameter existed stay valid. `n_coarse` and `jumps` were added
 /// together and are written together, as are `n_searched` and `n_prefix` (which has no effect
 /// unless the search keeps more than `n_assignments`).
 fn compare_key(params: &gmds::GmdsParams) -> String {
@@ -300,7 +314,7 @@ fn compare_key(params: &gmds::GmdsParams) -> String {
     }
     let p = params;
     let mut key = format!(
-        "gmds v1 {:?}",
+        "{GMDS_KEY_VERSION} {:?}",
         GmdsParams {
             n_probe: p.n_probe,
             interpolation: p.interpolation,
@@ -386,11 +400,13 @@ impl Method for Gmds {
         eval::Symmetrization::Max
     }
     fn describe(&self, shape: &Shape, _cache: &Cache) -> Result<Self::Description> {
+        shape.require_one_component()?;
         let surface = SampledSurface::new(shape, &self.sampling);
         let found = surface.samples.len();
         if found < self.params.n_probe {
             bail!(
-                "its sample mesh has {found} samples (farthest-point sampling covers the component of vertex 0 only), fewer than n_probe = {}: set [preprocess] components = \"keep-largest\" or lower n_probe",
+                "its sample mesh has {found} samples (the mesh has {} vertices), fewer than n_probe = {}: lower n_probe",
+                shape.mesh.n_vertices(),
                 self.params.n_probe
             );
         }
@@ -447,7 +463,7 @@ mod tests {
         };
         assert_eq!(
             compare_key(&d),
-            "gmds v1 GmdsParams { n_probe: 100, interpolation: ThreePoint, norm: 2.0, \
+            "gmds v2 GmdsParams { n_probe: 100, interpolation: ThreePoint, norm: 2.0, \
              weighting: Sammon, cross_term: true, n_extremities: 6, n_model_extremities: 12, \
              n_assignments: 32, n_starts: 4, max_iterations: 100, tolerance: 0.0001 }"
         );

@@ -187,6 +187,10 @@ impl Record for IcpRecord {
             iterations: input.usize()?,
         })
     }
+    /// ICP is directed (a record per ordered pair), so its records are never turned round.
+    fn reversed(&self) -> Self {
+        self.clone()
+    }
 }
 
 impl Method for Icp {
@@ -222,10 +226,10 @@ impl Method for Icp {
         "icp-samples"
     }
     fn describe_key(&self) -> String {
-        format!("icp-samples v4 {}", self.sampling.cache_key())
+        format!("icp-samples v4 {}", self.sampling.every_component_key())
     }
     fn compare_key(&self) -> String {
-        format!("{:?} distance={:?}", self.params, self.distance)
+        format!("icp v1 {:?} distance={:?}", self.params, self.distance)
     }
     fn is_symmetric(&self) -> bool {
         false

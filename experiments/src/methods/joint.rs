@@ -219,6 +219,21 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
     if !(epsilon.is_finite() && epsilon >= 0.0) {
         bail!("epsilon = {epsilon}: a finite number ≥ 0");
     }
+    // The λ-norm is the least d_int + λ d_ext over the frontier's points: at a λ that was not
+    // fitted it reads points fitted at other λ, an upper bound that looks like a distance. A λ
+    // written in decimal is one of the sweep's when it is that value to rounding (the default
+    // sweep's 10^(k/3) are computed).
+    let swept = |l: f64| (l - scalar_lambda).abs() <= 1e-9 * l.abs().max(scalar_lambda.abs());
+    if kind == ScalarizationKind::LambdaNorm && !lambdas.iter().any(|&l| swept(l)) {
+        bail!(
+            "scalar_lambda = {scalar_lambda}{} is not one of lambdas = {lambdas:?}: the λ-norm would read points fitted at other λ (an upper bound); add it to lambdas or choose one of them",
+            if keys.scalar_lambda.is_none() {
+                " (the default)"
+            } else {
+                ""
+            }
+        );
+    }
     let scalarization = match kind {
         ScalarizationKind::LambdaNorm => joint::Scalarization::LambdaNorm(scalar_lambda),
         ScalarizationKind::Area => joint::Scalarization::Area,
@@ -474,6 +489,11 @@ impl Record for JointRecord {
             .collect::<Option<Vec<_>>>()?;
         Some(Self { scale, points })
     }
+    /// The joint distance is directed (a frontier per ordered pair), so its records are never
+    /// turned round.
+    fn reversed(&self) -> Self {
+        self.clone()
+    }
 }
 
 /// A shape as the joint distance sees it: its probe and its model surface.
@@ -570,15 +590,11 @@ impl Joint {
                 }
                 let records = inputs.records::<GmdsRecord>(init)?;
                 self.check_gmds_sampling(init, inputs)?;
+                // Read as (i, j): its forward embedding is i's probe in j's model.
                 let record = records
                     .get(i, j)
                     .ok_or_else(|| anyhow!("{init} has no record of this pair"))?;
-                let embedding = if i < j {
-                    &record.forward
-                } else {
-                    &record.backward
-                };
-                gmds_start(embedding, &model.model, x.len())
+                gmds_start(&record.forward, &model.model, x.len())
                     .with_context(|| format!("init = \"{init}\""))
             })
             .collect()
@@ -766,6 +782,7 @@ impl Method for Joint {
             .collect()
     }
     fn describe(&self, shape: &Shape, cache: &Cache) -> Result<Self::Description> {
+        shape.require_one_component()?;
         // The model's sample mesh is GMDS's when GMDS ran on the same sampling (its cached
         // surface holds it); otherwise it is made here (without the distance matrix).
         let cached = cached_sampled_surface(shape, &self.sampling, cache);
@@ -779,7 +796,7 @@ impl Method for Joint {
         let probe = self.probe_sampling().sample_mesh(&shape.mesh);
         if probe.samples.len() < self.n_probe {
             bail!(
-                "its probe has {} samples (farthest-point sampling covers the component of vertex 0 only), fewer than n_probe = {}: set [preprocess] components = \"keep-largest\" or lower n_probe",
+                "its probe has {} samples, fewer than n_probe = {}: lower n_probe",
                 probe.samples.len(),
                 self.n_probe
             );

@@ -17,6 +17,13 @@ pub mod joint;
 mod sampling;
 mod shape_dna;
 
+#[cfg(test)]
+pub(crate) use gmds::GmdsRecord;
+#[cfg(test)]
+pub(crate) use icp::IcpRecord;
+#[cfg(test)]
+pub(crate) use joint::JointRecord;
+
 use std::any::Any;
 use std::collections::HashMap;
 use std::path::Path;
@@ -315,8 +322,7 @@ pub(crate) fn describe_all<M: Method>(
             let description = match cached {
                 Some(description) => description,
                 None => {
-                    let description = method
-                        .describe(shape, context.cache)
+                    let description = no_panic(|| method.describe(shape, context.cache))
                         .with_context(|| format!("{}: {}", method.name(), shape.name))?;
                     let mut out = Encoder::new();
                     method.encode_description(&description, &mut out);
@@ -392,8 +398,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
                 known,
                 &stage,
                 |i, j| {
-                    method
-                        .compare(&descriptions[i], &descriptions[j], (i, j), inputs)
+                    no_panic(|| method.compare(&descriptions[i], &descriptions[j], (i, j), inputs))
                         .with_context(|| {
                             format!("{name}: {} against {}", shapes[i].name, shapes[j].name)
                         })
@@ -427,6 +432,22 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         describe_seconds,
         compare_seconds: started.elapsed().as_secs_f64(),
         pairs,
+    })
+}
+
+/// `work()`, with a panic inside it (a bug in tisim or a library it uses, on rayon's workers
+/// too) turned into an error, so that the run reports it against the shape or pair and the
+/// other methods run on.
+pub(crate) fn no_panic<T>(work: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".to_string());
+        Err(anyhow!(
+            "panicked: {message} (a bug in tisim: please report it with this input)"
+        ))
     })
 }
 
@@ -588,21 +609,29 @@ fn keys_table<T: Serialize>(keys: &T) -> toml::Table {
 pub fn run_all(plan: &Plan, context: &RunContext) -> (Vec<Result<Computed>>, Inputs) {
     let mut inputs = Inputs::default();
     let mut outcomes: Vec<Option<Result<Computed>>> = plan.methods.iter().map(|_| None).collect();
+    // Each failed method's reason, for the methods that need it.
+    let mut failed: HashMap<String, String> = HashMap::new();
     for &k in &plan.order {
         let method = &plan.methods[k];
         let missing: Vec<String> = method
             .needs()
             .into_iter()
             .filter(|need| !inputs.done.contains_key(&need.method))
-            .map(|need| need.method)
+            .map(|need| {
+                let reason = failed.get(&need.method).map_or("", String::as_str);
+                format!("{} ({reason})", need.method)
+            })
             .collect();
         let outcome = if missing.is_empty() {
             method.compute(context, &inputs)
         } else {
             Err(anyhow!("it needs {}, which failed", missing.join(", ")))
         };
-        if let Ok(computed) = &outcome {
-            inputs.add(method.as_ref(), computed);
+        match &outcome {
+            Ok(computed) => inputs.add(method.as_ref(), computed),
+            Err(e) => {
+                failed.insert(method.name().to_string(), format!("{e:#}"));
+            }
         }
         outcomes[k] = Some(outcome);
     }
@@ -677,6 +706,26 @@ mod tests {
             }
         }
         assert!(checked >= 1, "no committed results found");
+    }
+
+    #[test]
+    fn a_panic_in_a_method_becomes_its_error() {
+        use rayon::prelude::*;
+        let here: anyhow::Result<()> = super::no_panic(|| panic!("index 7 out of range"));
+        let message = here.unwrap_err().to_string();
+        assert!(
+            message.contains("panicked: index 7 out of range"),
+            "{message}"
+        );
+        // On rayon's workers too: the pool passes the panic on to the caller.
+        let workers: anyhow::Result<()> = super::no_panic(|| {
+            (0..64)
+                .into_par_iter()
+                .for_each(|i| assert!(i != 40, "at {i}"));
+            Ok(())
+        });
+        assert!(workers.unwrap_err().to_string().contains("at 40"));
+        assert_eq!(super::no_panic(|| Ok(3)).unwrap(), 3);
     }
 
     #[test]

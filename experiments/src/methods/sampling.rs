@@ -143,14 +143,16 @@ impl Sampling {
     }
 }
 
-/// The farthest-point sample vertices of a shape, from the cache where they are there; shared by
-/// every method that asks for the same `params`.
+/// The farthest-point sample vertices of a shape, every component sampled by its share of the
+/// area ([`geodesic::FarthestPointParams::sample_every_component`]), from the cache where they
+/// are there; shared by every method that asks for the same `params`. For methods that compare
+/// points in space (ICP, D2): a shape of several components is seen whole.
 pub fn farthest_points(
     shape: &Shape,
     params: &geodesic::FarthestPointParams,
     cache: &Cache,
 ) -> Result<Vec<usize>> {
-    let key = sha256_hex(format!("{}|{}", shape.hash, params.cache_key()).as_bytes());
+    let key = sha256_hex(format!("{}|{}", shape.hash, params.every_component_key()).as_bytes());
     let n_vertices = shape.mesh.n_vertices();
     let cached = cache.get("farthest-point", &key, |bytes| {
         let mut input = Decoder::new(bytes);
@@ -161,7 +163,7 @@ pub fn farthest_points(
     if let Some(samples) = cached {
         return Ok(samples);
     }
-    let samples = params.sample(&shape.mesh).indices;
+    let samples = params.sample_every_component(&shape.mesh);
     let mut out = Encoder::new();
     out.usizes(&samples);
     cache.put("farthest-point", &key, &out.finish())?;

@@ -166,6 +166,9 @@ impl Method for ShapeDna {
         let coarse;
         let mesh = match &self.sampling {
             Sampling::SampleMesh(fps) => {
+                // The full mesh's spectrum is that of every component (see ARCHITECTURE.md);
+                // a sample mesh covers one.
+                shape.require_one_component()?;
                 let samples = fps.sample_mesh(&shape.mesh);
                 coarse = samples.to_mesh().map_err(|e| {
                     anyhow!(

@@ -1,4 +1,5 @@
-//! Helpers the runner's integration tests share.
+//! Helpers the runner's integration tests share (each test file uses some of them).
+#![allow(dead_code)]
 
 use std::path::Path;
 
