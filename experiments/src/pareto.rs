@@ -207,10 +207,19 @@ fn pareto_md(
         "# Pareto frontiers: {config}, method {method}\n\nTerms divided by the probe's squared geodesic diameter. Written by `tisim pareto`; the points are in `frontier.csv`.\n\n| pair (probe-model) | configured scalar | λ-norm at λ = 1 | area | utopia |\n|---|---:|---:|---:|---:|\n"
     );
     for (label, morph) in labels.iter().zip(morphs) {
+        // Only where λ = 1 was fitted: elsewhere the λ-norm reads points of other λ.
+        let fitted = morph.frontier.points.iter().any(|p| p.lambda == 1.0);
+        let at_one = if fitted {
+            format!(
+                "{:.3e}",
+                Scalarization::LambdaNorm(1.0).value(&morph.frontier)
+            )
+        } else {
+            "– (λ = 1 not swept)".to_string()
+        };
         text.push_str(&format!(
-            "| {label} | {:.3e} | {:.3e} | {:.3e} | {:.3e} |\n",
+            "| {label} | {:.3e} | {at_one} | {:.3e} | {:.3e} |\n",
             morph.value,
-            Scalarization::LambdaNorm(1.0).value(&morph.frontier),
             Scalarization::Area.value(&morph.frontier),
             Scalarization::Utopia.value(&morph.frontier),
         ));

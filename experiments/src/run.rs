@@ -393,7 +393,11 @@ fn summary_csv(results: &[MethodResult]) -> String {
 fn summary_md(results: &[MethodResult], timings: bool) -> String {
     let mut text =
         String::from("| method | EER % | EER % without welded | AUC | NN | FT | ST | DCG |");
-    text.push_str(if timings { " time (s) |\n" } else { "\n" });
+    text.push_str(if timings {
+        " time of this run (s) |\n"
+    } else {
+        "\n"
+    });
     text.push_str("|---|---:|---:|---:|---:|---:|---:|---:|");
     text.push_str(if timings { "---:|\n" } else { "\n" });
     for r in results {
@@ -414,7 +418,14 @@ fn summary_md(results: &[MethodResult], timings: bool) -> String {
             retrieval.dcg,
         ));
         if timings {
-            text.push_str(&format!(" {:.1} |", r.describe_seconds + r.compare_seconds));
+            // A method whose pairs all came from the cache (or another method's records)
+            // took only the time to read them, which is no measure of the method.
+            let seconds = r.describe_seconds + r.compare_seconds;
+            if r.pairs.computed + r.pairs.resumed == 0 {
+                text.push_str(&format!(" {seconds:.1}, every pair from the cache |"));
+            } else {
+                text.push_str(&format!(" {seconds:.1} |"));
+            }
         }
         text.push('\n');
     }

@@ -226,17 +226,19 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     }
     let n = rows.len();
 
-    // The summary's EERs are those of the written matrices, and every method separates the
-    // generated classes far better than chance.
+    // The summary's EERs are those of the written matrices, and each is near its own.
     let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
-    for name in [
-        "d2",
-        "d2-fps",
-        "icp",
-        "shape-dna",
-        "shape-dna-120",
-        "gmds",
-        "joint",
+    // Each method's EER on this config as measured when the table was made (`tisim run` of
+    // TINY prints them), held to within 3 points: a pair or two of these 15 shapes and their
+    // welds, not a method that has stopped separating classes.
+    for (name, measured) in [
+        ("d2", 9.80),
+        ("d2-fps", 7.84),
+        ("icp", 0.0),
+        ("shape-dna", 14.22),
+        ("shape-dna-120", 3.92),
+        ("gmds", 0.0),
+        ("joint", 1.96),
     ] {
         let row: Vec<&str> = summary
             .lines()
@@ -260,7 +262,10 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         .unwrap();
         let roc = eval::roc_curve(&matrix).unwrap();
         assert_eq!(row[1], format!("{:.2}", 100.0 * roc.eer), "{name}");
-        assert!(eer < 25.0, "{name}: EER {eer}%");
+        assert!(
+            (eer - measured).abs() <= 3.0,
+            "{name}: EER {eer}% against the {measured}% measured for this config"
+        );
         // Symmetric, zero diagonal.
         for i in 0..n {
             assert_eq!(values[i][i], 0.0);

@@ -170,7 +170,36 @@ fn component_mesh(mesh: &Mesh, vertices: &[usize]) -> Option<Mesh> {
 
 #[cfg(test)]
 mod tests {
-    use super::shares;
+    use super::{FarthestPointParams, shares};
+
+    /// Two spheres of radii 1 and 2 (areas 1 : 4), apart: each gets its share of the samples,
+    /// and one sphere alone gets exactly the plain sampling.
+    #[test]
+    fn every_component_is_sampled_by_its_area() {
+        let small = mesh::primitives::icosphere(3, 1.0);
+        let large = mesh::primitives::icosphere(3, 2.0);
+        let offset = small.n_vertices() as u32;
+        let mut positions = small.positions().to_vec();
+        positions.extend(large.positions().iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
+        let mut triangles = small.triangles().to_vec();
+        triangles.extend(large.triangles().iter().map(|t| t.map(|v| v + offset)));
+        let both = mesh::Mesh::new(positions, triangles).unwrap();
+        let params = FarthestPointParams {
+            n_samples: 50,
+            ..FarthestPointParams::default()
+        };
+        let samples = params.sample_every_component(&both);
+        let on_small = samples.iter().filter(|&&v| v < offset as usize).count();
+        assert_eq!((on_small, samples.len() - on_small), (10, 40));
+        let mut distinct = samples.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert_eq!(distinct.len(), 50);
+        assert_eq!(
+            params.sample_every_component(&small),
+            params.sample(&small).indices
+        );
+    }
 
     #[test]
     fn samples_are_shared_by_area_with_largest_remainders() {

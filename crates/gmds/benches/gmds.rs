@@ -18,6 +18,10 @@
 //! `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table alone; `GMDS_BENCH_EXACT=1`
 //! (with the diagnosis) also prints both embeddings' stress with fast marching on the full
 //! surface in place of the interpolated distances.
+//!
+//! Times are also given in fields of a reference measured in the same run, before and after the
+//! pairs (one fast-marching field on david0, one thread): a busy or slower machine moves both,
+//! so a target is met or missed in that currency, not by the machine's mood.
 #![allow(clippy::print_stdout, missing_docs)]
 
 #[path = "../tests/common/mod.rs"]
@@ -193,10 +197,17 @@ fn main() {
         .num_threads(1)
         .build()
         .unwrap();
+    // The currency of the times: a fast-marching field on david0, measured in this run before
+    // and after the pairs, so that a busy or slower machine moves both alike.
+    let reference_before = single.install(|| reference_field_ms(&data));
+    println!(
+        "reference: one fast-marching field on david0, one thread: {reference_before:.1} ms (median of {REFERENCE_SOURCES} sources)\n"
+    );
     println!(
         "| class | pairs | mean error (% of diameter) | worst pair | the pairs' maps | mirror mismatch | ms per direction | ms per pair |"
     );
     println!("|---|---|---|---|---|---|---|---|");
+    let mut timings: Vec<(&str, f64, f64)> = Vec::new();
     for (set, classes) in [
         ("all TOSCA", CLASSES.as_slice()),
         ("held out (Sumner)", HELD_OUT.as_slice()),
@@ -298,6 +309,7 @@ fn main() {
                 median(&direction_ms),
                 median(&pair_ms)
             );
+            timings.push((set, median(&direction_ms), median(&pair_ms)));
         }
         if !start_errors.is_empty() {
             let n = start_errors.len() as f64;
@@ -331,7 +343,48 @@ fn main() {
             }
         }
     }
+    let reference_after = single.install(|| reference_field_ms(&data));
+    let reference = 0.5 * (reference_before + reference_after);
+    println!(
+        "\nreference after the pairs: {reference_after:.1} ms; the times above in fields of {reference:.1} ms:"
+    );
+    for (set, direction, pair) in &timings {
+        println!(
+            "  {set}: a direction {:.1} fields, a pair {:.1} (the targets, 0.25 s and 0.6 s at the {TARGET_FIELD_MS} ms of a quiet machine: {:.1} and {:.1} fields)",
+            direction / reference,
+            pair / reference,
+            250.0 / TARGET_FIELD_MS,
+            600.0 / TARGET_FIELD_MS
+        );
+    }
     interpolation_errors(&data);
+}
+
+/// Sources of the reference timing.
+const REFERENCE_SOURCES: usize = 15;
+/// The david0 field of the quiet moment when GMDS's time targets were set (README.md's geodesic
+/// table, `cargo bench -p geodesic`).
+const TARGET_FIELD_MS: f64 = 16.9;
+
+/// The median time of one full fast-marching field on david0, in ms, on the calling thread.
+fn reference_field_ms(data: &std::path::Path) -> f64 {
+    use geodesic::DistanceSolver;
+    let (mesh, _) = mesh::read_mesh(
+        &data.join("tosca/david0.off"),
+        &mesh::RepairOptions::default(),
+    )
+    .unwrap();
+    let solver = geodesic::FastMarching::new(&mesh);
+    let n = mesh.n_vertices();
+    let times: Vec<f64> = (0..REFERENCE_SOURCES)
+        .map(|k| {
+            let t = Instant::now();
+            let field = solver.distances(&[k * n / REFERENCE_SOURCES], &geodesic::Stop::NEVER);
+            std::hint::black_box(field);
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    median(&times)
 }
 
 /// Every start of the embedding of `x`'s probe into `y` refined (`GMDS_BENCH_STARTS=1`), with

@@ -69,6 +69,7 @@ fn main() {
     let mut one = Vec::new();
     let mut whole = Vec::new();
     let mut frontiers = Vec::new();
+    let (mut rises, mut outer) = (0, 0);
     let n_pairs = std::env::var("JOINT_BENCH_PAIRS")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -112,6 +113,8 @@ fn main() {
         assert!(single.terms.intrinsic.is_finite());
         one.push(single_ms);
         whole.push(frontier_ms);
+        rises += f.profile.rises;
+        outer += f.outer_iterations;
         frontiers.push((format!("{probe_name} → {model_name}"), f));
     }
     one.sort_by(f64::total_cmp);
@@ -120,6 +123,11 @@ fn main() {
         "\nmedian: one λ {:.1} ms, 13-point frontier {:.1} ms (targets 50 ms and 500 ms)",
         one[one.len() / 2],
         whole[whole.len() / 2]
+    );
+    println!(
+        "outer iterations whose full step raised the true cost (the safeguard halves those): {rises} of {outer} ({:.0}%), safeguard {}",
+        100.0 * rises as f64 / outer.max(1) as f64,
+        if params.safeguard { "on" } else { "off" }
     );
     println!("\nfrontiers (d_int, d_ext) / diameter², by λ:");
     print!("| pair |");

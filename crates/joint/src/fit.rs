@@ -59,8 +59,9 @@ pub struct JointParams {
     pub tolerance: f64,
     /// Accept a new Z only if the true cost (with Y* and 𝓘 recomputed there) fell, halving the
     /// step up to four times otherwise (the paper's optional safeguard; on by default because
-    /// the true cost rose in about 40% of outer iterations without it in the prototype). Off,
-    /// every step is taken as in the paper and the best iterate is returned.
+    /// without it a full step raises the true cost in many outer iterations: `FitProfile::rises`,
+    /// which `JOINT_SAFEGUARD=0 cargo bench -p joint` prints). Off, every step is taken as in
+    /// the paper and the best iterate is returned.
     pub safeguard: bool,
 }
 
@@ -129,6 +130,9 @@ pub struct FitProfile {
     pub inner: Duration,
     /// Evaluations of σ and its gradient by the inner solver.
     pub evaluations: usize,
+    /// Outer iterations whose full step raised the true cost (with Y* and 𝓘 recomputed at the
+    /// new Z): the steps the safeguard halves, or without it takes.
+    pub rises: usize,
 }
 
 impl FitProfile {
@@ -144,6 +148,7 @@ impl FitProfile {
             closest_points: self.closest_points + other.closest_points,
             inner: self.inner + other.inner,
             evaluations: self.evaluations + other.evaluations,
+            rises: self.rises + other.rises,
         }
     }
 }
@@ -278,6 +283,9 @@ pub fn fit(
         outer_iterations += 1;
         let mut next = inner_step(probe, &here, lambda, &z, params, &mut inner_profile);
         let mut there = relinearise(&next);
+        if there.terms.cost(lambda) >= here.terms.cost(lambda) {
+            inner_profile.rises += 1;
+        }
         if params.safeguard {
             let mut halvings = 0;
             while there.terms.cost(lambda) >= here.terms.cost(lambda) && halvings < 4 {
