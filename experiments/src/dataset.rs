@@ -51,10 +51,7 @@ impl Shape {
         if components.len() == 1 {
             return Ok(());
         }
-        let mut areas = vec![0.0; components.len()];
-        for (t, a) in self.mesh.triangles().iter().zip(self.mesh.face_areas()) {
-            areas[components.vertex_component[t[0] as usize] as usize] += a;
-        }
+        let areas = self.mesh.component_areas(&components);
         let total: f64 = areas.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         let shares: Vec<String> = areas
             .iter()

@@ -90,10 +90,7 @@ impl FarthestPointParams {
         for (v, &c) in components.vertex_component.iter().enumerate() {
             members[c as usize].push(v);
         }
-        let mut areas = vec![0.0; components.len()];
-        for (t, a) in mesh.triangles().iter().zip(mesh.face_areas()) {
-            areas[components.vertex_component[t[0] as usize] as usize] += a;
-        }
+        let areas = mesh.component_areas(&components);
         let counts = shares(self.n_samples, &areas, &components.sizes);
         let mut samples = Vec::with_capacity(self.n_samples);
         for (c, vertices) in members.iter().enumerate().filter(|&(c, _)| counts[c] > 0) {

@@ -329,18 +329,23 @@ mod tests {
                 rng.next_f64() * 4.0 - 2.0,
             ];
             let fast = vec3::distance(z, model.closest(z, ClosestPoint::Surface));
-            let slow = triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|v| points[v as usize]);
-                    vec3::distance(z, closest_on_triangle(z, a, b, c))
-                })
-                .fold(f64::INFINITY, f64::min);
+            let slow = distance_by_scan(z, &points, &triangles);
             assert!((fast - slow).abs() < 1e-12, "{fast} vs {slow}");
         }
         // The paper's rule lands on a sample when z sits on it.
         let on = model.closest(points[30], ClosestPoint::InverseDistance { k: 4 });
         assert_eq!(on, points[30]);
+    }
+
+    /// The distance from `z` to the nearest of `triangles`, one by one: the slow oracle.
+    fn distance_by_scan(z: [f64; 3], points: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
+        triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| points[v as usize]);
+                vec3::distance(z, closest_on_triangle(z, a, b, c))
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// 40 points at one place, and 40 triangles on them with one centre: more than a k-d tree
@@ -360,13 +365,7 @@ mod tests {
                 rng.next_f64() * 2.0 - 0.5,
             ];
             let fast = vec3::distance(z, model.closest(z, ClosestPoint::Surface));
-            let slow = triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|v| points[v as usize]);
-                    vec3::distance(z, closest_on_triangle(z, a, b, c))
-                })
-                .fold(f64::INFINITY, f64::min);
+            let slow = distance_by_scan(z, &points, &triangles);
             assert!((fast - slow).abs() < 1e-12, "{fast} vs {slow}");
             let averaged = model.closest(z, ClosestPoint::InverseDistance { k: 3 });
             assert!(averaged.iter().all(|c| c.is_finite()));

@@ -340,6 +340,16 @@ impl Mesh {
         }
     }
 
+    /// The area of each of `components` (this mesh's [`Mesh::connected_components`]), in
+    /// their order.
+    pub fn component_areas(&self, components: &Components) -> Vec<f64> {
+        let mut areas = vec![0.0; components.len()];
+        for (t, a) in self.triangles.iter().zip(self.face_areas()) {
+            areas[components.vertex_component[t[0] as usize] as usize] += a;
+        }
+        areas
+    }
+
     /// The mesh with every position multiplied by `factor` (about the origin).
     ///
     /// # Panics
