@@ -59,9 +59,10 @@ pub struct JointParams {
     pub tolerance: f64,
     /// Accept a new Z only if the true cost (with Y* and 𝓘 recomputed there) fell, halving the
     /// step up to four times otherwise (the paper's optional safeguard; on by default because
-    /// without it a full step raises the true cost in many outer iterations: `FitProfile::rises`,
-    /// which `JOINT_SAFEGUARD=0 cargo bench -p joint` prints). Off, every step is taken as in
-    /// the paper and the best iterate is returned.
+    /// without it a full step raised the true cost in 23% of outer iterations, 269 of 1172 over
+    /// the joint bench's seven TOSCA frontiers: `FitProfile::rises`, which
+    /// `JOINT_SAFEGUARD=0 cargo bench -p joint` prints). Off, every step is taken as in the
+    /// paper and the best iterate is returned.
     pub safeguard: bool,
 }
 
