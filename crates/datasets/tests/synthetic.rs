@@ -1,6 +1,6 @@
 //! The generated data set: enough classes and poses, closed genus-0 meshes of a few thousand
 //! vertices, deterministic, and poses that differ in space but nearly keep geodesic distances.
-//! Each pose's geodesic change is printed (`-- --nocapture`): the README quotes them.
+//! Each pose's geodesic change is printed (`-- --nocapture`): docs/guide.md quotes them.
 #![allow(clippy::print_stderr)]
 
 use datasets::{CLASSES, SyntheticParams, generate};

@@ -362,7 +362,7 @@ fn main() {
 
 /// Sources of the reference timing.
 const REFERENCE_SOURCES: usize = 15;
-/// The david0 field of the quiet moment when GMDS's time targets were set (README.md's geodesic
+/// The david0 field of the quiet moment when GMDS's time targets were set (docs/benchmarks.md's geodesic
 /// table, `cargo bench -p geodesic`).
 const TARGET_FIELD_MS: f64 = 16.9;
 
