@@ -25,6 +25,9 @@ pub struct Shape {
     pub welded: bool,
     /// The preprocessed (and for variants, welded) mesh.
     pub mesh: mesh::Mesh,
+    /// Its connected components (`shapes.csv`, the report; methods on a sample mesh refuse
+    /// more than one).
+    pub n_components: usize,
     /// Hash of `mesh`: the key of everything computed from it.
     pub hash: String,
     /// Where it came from: a file path, `generated`, or `weld of NAME`.
@@ -47,10 +50,10 @@ impl Shape {
     /// component of the first sample only): it names the components' area shares and the
     /// setting that keeps the largest.
     pub fn require_one_component(&self) -> Result<()> {
-        let components = self.mesh.connected_components();
-        if components.len() == 1 {
+        if self.n_components == 1 {
             return Ok(());
         }
+        let components = self.mesh.connected_components();
         let areas = self.mesh.component_areas(&components);
         let total: f64 = areas.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         let shares: Vec<String> = areas
@@ -275,6 +278,7 @@ pub fn build(
                 class: p.class,
                 welded: false,
                 hash: mesh_hash(&mesh),
+                n_components: mesh.connected_components().len(),
                 mesh,
                 source,
                 input_hash,
@@ -364,6 +368,7 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
         class: shape.class.clone(),
         welded: true,
         hash,
+        n_components: mesh.connected_components().len(),
         mesh,
         source: format!("weld of {}", shape.name),
         input_hash: shape.input_hash.clone(),

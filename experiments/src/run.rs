@@ -281,7 +281,7 @@ fn shapes_csv(shapes: &[Shape]) -> String {
             s.welded,
             s.mesh.n_vertices(),
             s.mesh.n_triangles(),
-            s.mesh.connected_components().len(),
+            s.n_components,
             s.source
         ));
     }
@@ -565,9 +565,8 @@ fn sweep_md(sweep: &Sweep) -> String {
 fn components_md(shapes: &[Shape]) -> String {
     let several: Vec<String> = shapes
         .iter()
-        .map(|s| (s, s.mesh.connected_components().len()))
-        .filter(|&(_, n)| n > 1)
-        .map(|(s, n)| format!("{} ({n})", s.name))
+        .filter(|s| s.n_components > 1)
+        .map(|s| format!("{} ({})", s.name, s.n_components))
         .collect();
     if several.is_empty() {
         "Every shape is one connected surface.\n\n".to_string()
