@@ -169,41 +169,7 @@ pub struct WeldingConfig {
     pub min_separation: f64,
     /// The geodesic distances of the weld search.
     #[serde(default)]
-    pub geodesic: GeodesicConfig,
-}
-
-/// A geodesic solver: `"fast-marching"` (point-source updates, the default), `"kimmel-sethian"`
-/// (the paper's plane-front fast marching) or `"dijkstra"` (edge paths).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GeodesicConfig {
-    /// Fast marching with point-source updates.
-    #[default]
-    FastMarching,
-    /// Kimmel and Sethian's plane-front fast marching.
-    KimmelSethian,
-    /// Dijkstra on the edge graph.
-    Dijkstra,
-}
-
-impl GeodesicConfig {
-    /// The config's name for a library choice.
-    pub fn from_method(method: geodesic::GeodesicMethod) -> Self {
-        match method {
-            geodesic::GeodesicMethod::FastMarching => GeodesicConfig::FastMarching,
-            geodesic::GeodesicMethod::KimmelSethian => GeodesicConfig::KimmelSethian,
-            geodesic::GeodesicMethod::Dijkstra => GeodesicConfig::Dijkstra,
-        }
-    }
-
-    /// The library's choice.
-    pub fn method(self) -> geodesic::GeodesicMethod {
-        match self {
-            GeodesicConfig::FastMarching => geodesic::GeodesicMethod::FastMarching,
-            GeodesicConfig::KimmelSethian => geodesic::GeodesicMethod::KimmelSethian,
-            GeodesicConfig::Dijkstra => geodesic::GeodesicMethod::Dijkstra,
-        }
-    }
+    pub geodesic: geodesic::GeodesicMethod,
 }
 
 fn all_shapes() -> Vec<String> {
@@ -231,30 +197,7 @@ impl WeldingConfig {
             min_geodesic: self.min_geodesic,
             min_separation: self.min_separation,
             pairs: Vec::new(),
-            geodesic: self.geodesic.method(),
-        }
-    }
-}
-
-/// How an asymmetric distance is made symmetric.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SymmetrizeConfig {
-    /// The larger of d(i, j) and d(j, i).
-    Max,
-    /// Their mean.
-    Mean,
-    /// The smaller.
-    Min,
-}
-
-impl SymmetrizeConfig {
-    /// The evaluation's policy.
-    pub fn policy(self) -> eval::Symmetrization {
-        match self {
-            SymmetrizeConfig::Max => eval::Symmetrization::Max,
-            SymmetrizeConfig::Mean => eval::Symmetrization::Mean,
-            SymmetrizeConfig::Min => eval::Symmetrization::Min,
+            geodesic: self.geodesic,
         }
     }
 }
@@ -458,8 +401,9 @@ impl Default for OutputConfig {
 }
 
 impl Config {
-    /// The config with every default written out: the record of the experiment.
-    pub fn resolved(&self) -> Config {
+    /// The config with the dataset's defaults written out (`methods::Plan::resolved` writes
+    /// the methods').
+    pub fn with_dataset_defaults(&self) -> Config {
         let mut resolved = self.clone();
         if self.dataset.kind == DatasetKind::Generated {
             let p = self.dataset.synthetic_params(self.seed);
@@ -467,23 +411,11 @@ impl Config {
             resolved.dataset.grid_step = Some(p.grid_step);
             resolved.dataset.bend_scale = Some(p.bend_scale);
         }
-        if let Ok(plan) = crate::methods::build(&self.methods, self.seed) {
-            resolved.methods = plan
-                .methods
-                .iter()
-                .zip(&self.methods)
-                .map(|(m, entry)| MethodConfig {
-                    kind: m.kind().to_string(),
-                    name: Some(m.name().to_string()),
-                    keys: m.resolved(),
-                    sweep: entry.sweep.clone(),
-                })
-                .collect();
-        }
         resolved
     }
 
-    /// Reads and checks a config file.
+    /// Reads a config file and checks what the config alone decides (the methods' own keys are
+    /// checked when `methods::build` makes them).
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read config {}", path.display()))?;
@@ -505,7 +437,6 @@ impl Config {
         if self.methods.is_empty() {
             bail!("methods: at least one [[methods]] entry is needed");
         }
-        crate::methods::build(&self.methods, self.seed)?;
         let d = &self.dataset;
         match d.kind {
             DatasetKind::Generated => {

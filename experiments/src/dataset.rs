@@ -237,7 +237,11 @@ pub fn build(
         ScaleConfig::UnitArea => mesh::ScaleNormalization::UnitArea,
         ScaleConfig::UnitDiagonal => mesh::ScaleNormalization::UnitDiagonal,
     };
-    let bar = progress.stage("load", pending.len());
+    let bar = progress.stage(
+        "load",
+        "reading, repairing and scaling the meshes (or making them)",
+        pending.len(),
+    );
     let mut shapes: Vec<Shape> = pending
         .into_par_iter()
         .map(|p| -> Result<Shape> {
@@ -313,7 +317,11 @@ pub fn build(
             .iter()
             .filter(|s| welding.shapes.iter().any(|g| glob_match(g, &s.name)))
             .collect();
-        let bar = progress.stage("weld", to_weld.len());
+        let bar = progress.stage(
+            "weld",
+            "searching each shape for parts that nearly touch, and welding them",
+            to_weld.len(),
+        );
         let variants: Vec<Option<Shape>> = to_weld
             .par_iter()
             .map(|s| {
@@ -387,7 +395,7 @@ fn geodesic_shortening(
     welding: &WeldingConfig,
     cache: &Cache,
 ) -> Result<datasets::GeodesicShortening> {
-    let method = welding.geodesic.method();
+    let method = welding.geodesic;
     let key = sha256_hex(
         format!(
             "{}|{welded_hash}|{}|{SHORTENING_SOURCES}|shortening v1",

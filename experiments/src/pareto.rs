@@ -13,8 +13,7 @@ use anyhow::{Context, Result, anyhow, bail};
 
 use crate::config::Config;
 use crate::dataset::{self, Shape};
-use crate::methods::joint::{Joint, Morph};
-use crate::methods::{self, RunContext};
+use crate::methods::{self, Morph, RunContext};
 use crate::outputs::write_text;
 use crate::plots;
 use crate::progress::Progress;
@@ -31,6 +30,8 @@ pub fn pareto(
     morphs_too: bool,
 ) -> Result<PathBuf> {
     let config = Config::load(config_path)?;
+    // The methods are made (their keys checked) before any work.
+    let plan = methods::build(&config.methods, config.seed)?;
     let folder = match label {
         Some(label)
             if label.is_empty() || label.contains(['/', '\\']) || label.starts_with('.') =>
@@ -48,23 +49,22 @@ pub fn pareto(
     let shapes = dataset::build(&config, data_dir.as_deref(), &cache, &progress)?;
     let named = parse_pairs(pairs, &shapes)?;
 
-    // The joint method, then the methods it starts from.
-    let plan = methods::build(&config.methods, config.seed)?;
+    // The frontier method, then the methods it starts from.
     let joints: Vec<&str> = plan
         .methods
         .iter()
-        .filter(|m| m.kind() == "joint")
+        .filter(|m| m.frontiers().is_some())
         .map(|m| m.name())
         .collect();
     let chosen = match method {
         Some(name) if joints.contains(&name) => name,
         Some(name) => bail!(
-            "--method {name}: the config has no joint method of that name (it has {})",
+            "--method {name}: the config has no method of that name that sweeps frontiers (it has {})",
             list(&joints)
         ),
-        None => *joints
-            .first()
-            .ok_or_else(|| anyhow!("the config has no method of kind \"joint\""))?,
+        None => *joints.first().ok_or_else(|| {
+            anyhow!("the config has no method that sweeps frontiers (kind \"joint\")")
+        })?,
     };
     let joint_entry = plan
         .methods
@@ -110,9 +110,13 @@ pub fn pareto(
         .methods
         .iter()
         .find(|m| m.name() == chosen)
-        .and_then(|m| m.as_any().downcast_ref::<Joint>())
-        .expect("a joint method");
-    let stage = progress.stage(&format!("{chosen} frontiers"), local_pairs.len());
+        .and_then(|m| m.frontiers())
+        .expect("a method with frontiers, as listed above");
+    let stage = progress.stage(
+        &format!("{chosen} frontiers"),
+        "sweeping λ for each named pair, keeping the deformed probe",
+        local_pairs.len(),
+    );
     let morphs = joint.frontiers(&context, &inputs, &local_pairs)?;
     stage.inc(local_pairs.len() as u64);
     stage.finish();

@@ -15,6 +15,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::store::write_atomic;
 use eval::{DistanceMatrix, MdsEmbedding, RocCurve};
 
 const FONT: &str = "sans-serif";
@@ -73,9 +74,13 @@ fn render(stem: &Path, formats: &[String], size: (u32, u32), figure: &impl Figur
         let present = |r: Result<(), String>| r.map_err(|e| anyhow!("{}: {e}", path.display()));
         match format.as_str() {
             "png" => {
-                let area = BitMapBackend::new(&path, size).into_drawing_area();
-                figure.draw(&area)?;
-                present(area.present().map_err(|e| e.to_string()))?;
+                let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+                {
+                    let area = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+                    figure.draw(&area)?;
+                    present(area.present().map_err(|e| e.to_string()))?;
+                }
+                write_atomic(&path, &png_bytes(&rgb, size).map_err(err)?)?;
             }
             "svg" => {
                 let area = SVGBackend::new(&path, size).into_drawing_area();
@@ -86,6 +91,19 @@ fn render(stem: &Path, formats: &[String], size: (u32, u32), figure: &impl Figur
         }
     }
     Ok(())
+}
+
+/// An RGB image as PNG bytes, by the `png` crate (plotters' own encoder would bring in the
+/// whole `image` crate for this one format).
+fn png_bytes(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(bytes)
 }
 
 /// The legend box of a 2-D chart, top right.
@@ -502,7 +520,7 @@ pub fn frontier_plot(
 
 struct MorphPicture<'a> {
     label: &'a str,
-    morph: &'a crate::methods::joint::Morph,
+    morph: &'a crate::methods::Morph,
 }
 
 impl Figure for MorphPicture<'_> {
@@ -582,7 +600,7 @@ pub fn morph_picture(
     stem: &Path,
     formats: &[String],
     label: &str,
-    morph: &crate::methods::joint::Morph,
+    morph: &crate::methods::Morph,
 ) -> Result<()> {
     render(stem, formats, (1500, 520), &MorphPicture { label, morph })
 }

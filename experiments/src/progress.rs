@@ -1,12 +1,16 @@
 //! Progress per stage: bars on a terminal; where standard error is not a terminal (batch queues,
-//! log files), a line when a stage starts and ends and, for long stages, a line at most every
-//! ten seconds with done/total, rate and ETA; nothing with `--quiet`.
+//! log files), a line when a stage starts (what it does) and ends and, for long stages, a line at
+//! most every ten seconds with done/total, rate and ETA; nothing with `--quiet`.
+//!
+//! The ETA is the steps left at the stage's mean rate since it started (steps read back from a
+//! checkpoint or another run left out): the pairs of a stage are of one kind, so the mean of
+//! many is a better guide than the last few (`scripts/eta_check.py` measures it on a log).
 
 use std::io::IsTerminal;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressState, ProgressStyle};
 
 /// How often a stage prints a line when nobody watches a terminal.
 const LINE_INTERVAL: Duration = Duration::from_secs(10);
@@ -42,24 +46,40 @@ impl Progress {
         }
     }
 
-    /// The display for a stage of `len` steps (the length may be set later).
-    pub fn stage(&self, name: &str, len: usize) -> Stage {
+    /// The display for a stage of `len` steps (the length may be set later) that does `what`.
+    pub fn stage(&self, name: &str, what: &str, len: usize) -> Stage {
         match self.mode {
             Mode::Quiet => Stage::Hidden,
             Mode::Bars => {
                 let bar = self.multi.add(ProgressBar::new(len as u64));
+                // Steps done before the stage started here (set by `set_length`).
+                let first = Arc::new(std::sync::atomic::AtomicU64::new(0));
+                let first_here = first.clone();
                 bar.set_style(
                     ProgressStyle::with_template(
-                        "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed} (eta {eta})",
+                        "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed} (eta {mean_eta}) {msg}",
                     )
                     .expect("valid template")
+                    .with_key(
+                        "mean_eta",
+                        move |state: &ProgressState, out: &mut dyn std::fmt::Write| {
+                            let first = first_here.load(std::sync::atomic::Ordering::Relaxed);
+                            let eta = mean_eta(
+                                state.elapsed().as_secs_f64(),
+                                state.pos().saturating_sub(first),
+                                state.len().unwrap_or(0).saturating_sub(state.pos()),
+                            );
+                            let _ = out.write_str(&eta);
+                        },
+                    )
                     .progress_chars("=> "),
                 );
                 bar.set_prefix(name.to_string());
-                Stage::Bar(bar)
+                bar.set_message(what.to_string());
+                Stage::Bar(bar, first)
             }
             Mode::Lines => {
-                eprintln!("{name}: started");
+                eprintln!("{name}: started: {what}");
                 let now = Instant::now();
                 Stage::Lines(Arc::new(Mutex::new(LineState {
                     name: name.to_string(),
@@ -80,8 +100,8 @@ impl Progress {
 pub enum Stage {
     /// Nothing shown.
     Hidden,
-    /// A bar on the terminal.
-    Bar(ProgressBar),
+    /// A bar on the terminal, and the steps done before it started.
+    Bar(ProgressBar, Arc<std::sync::atomic::AtomicU64>),
     /// Log lines.
     Lines(Arc<Mutex<LineState>>),
 }
@@ -103,16 +123,24 @@ impl LineState {
         let elapsed = now.duration_since(self.started).as_secs_f64();
         let done_here = self.position.saturating_sub(self.start_position);
         let rate = done_here as f64 / elapsed.max(1e-9);
-        let left = self.len.saturating_sub(self.position) as f64;
-        let eta = if rate > 0.0 {
-            format!("{:.0} s", left / rate)
-        } else {
-            "unknown".into()
-        };
+        let eta = mean_eta(elapsed, done_here, self.len.saturating_sub(self.position));
         format!(
             "{}: {}/{} after {elapsed:.0} s ({rate:.1}/s, eta {eta})",
             self.name, self.position, self.len
         )
+    }
+}
+
+/// The time `left` more steps take at the mean rate of the `done` steps of `elapsed` seconds.
+fn mean_eta(elapsed: f64, done: u64, left: u64) -> String {
+    if done == 0 {
+        return "unknown".into();
+    }
+    let seconds = left as f64 * elapsed / done as f64;
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else {
+        format!("{:.0} min", seconds / 60.0)
     }
 }
 
@@ -121,7 +149,7 @@ impl Stage {
     pub fn inc(&self, n: u64) {
         match self {
             Stage::Hidden => {}
-            Stage::Bar(bar) => bar.inc(n),
+            Stage::Bar(bar, _) => bar.inc(n),
             Stage::Lines(state) => {
                 let mut s = state.lock().expect("not poisoned");
                 s.position += n;
@@ -138,9 +166,13 @@ impl Stage {
     pub fn set_length(&self, len: u64, done: u64) {
         match self {
             Stage::Hidden => {}
-            Stage::Bar(bar) => {
+            Stage::Bar(bar, first) => {
                 bar.set_length(len);
                 bar.set_position(done);
+                first.store(done, std::sync::atomic::Ordering::Relaxed);
+                if done > 0 {
+                    bar.set_message(format!("{} ({done} done before)", bar.message()));
+                }
             }
             Stage::Lines(state) => {
                 let mut s = state.lock().expect("not poisoned");
@@ -148,7 +180,11 @@ impl Stage {
                 s.position = done;
                 s.start_position = done;
                 if done > 0 {
-                    eprintln!("{}: resuming at {done}/{len}", s.name);
+                    eprintln!(
+                        "{}: {done} of {len} done before (a checkpoint or other runs), {} to go",
+                        s.name,
+                        len - done.min(len)
+                    );
                 }
             }
         }
@@ -158,7 +194,7 @@ impl Stage {
     pub fn finish(&self) {
         match self {
             Stage::Hidden => {}
-            Stage::Bar(bar) => bar.finish(),
+            Stage::Bar(bar, _) => bar.finish(),
             Stage::Lines(state) => {
                 let mut s = state.lock().expect("not poisoned");
                 if !s.finished {
@@ -171,5 +207,15 @@ impl Stage {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_eta_is_the_steps_left_at_the_mean_rate() {
+        assert_eq!(super::mean_eta(10.0, 0, 5), "unknown");
+        assert_eq!(super::mean_eta(10.0, 5, 5), "10 s");
+        assert_eq!(super::mean_eta(30.0, 10, 90), "4 min");
     }
 }

@@ -42,13 +42,15 @@ struct MethodResult {
 /// Runs an experiment; returns the results folder.
 pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     let config = Config::load(config_path)?;
+    // The methods are made (their keys checked) before any work.
+    let plan = methods::build(&config.methods, config.seed)?;
     let data_dir = resolve_data_dir(&config, options)?;
     let out = options.results_root.join(&config.name);
     let cache = Cache::new(options.results_root.join("cache"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_text(
         &out.join("config.toml"),
-        &toml::to_string_pretty(&config.resolved())?,
+        &toml::to_string_pretty(&plan.resolved(&config))?,
     )?;
     let progress = Progress::new(options.quiet);
     let mut stages: Vec<(String, f64)> = Vec::new();
@@ -70,7 +72,6 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     // A method that fails (a shape it cannot describe, say) is reported and skipped: the other
     // methods' results are still written, and finished work stays in the cache. A method that
     // needs a failed one fails too.
-    let plan = methods::build(&config.methods, config.seed)?;
     let context = RunContext {
         shapes: &shapes,
         cache: &cache,
@@ -106,7 +107,11 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     let started = Instant::now();
     if config.output.plots && !results.is_empty() {
         let mapped = config.output.mapped(&results);
-        let bar = progress.stage("plots", mapped.len() + 1);
+        let bar = progress.stage(
+            "plots",
+            "drawing ROC curves, MDS maps and heat maps",
+            mapped.len() + 1,
+        );
         let curves: Vec<(String, eval::RocCurve)> = results
             .iter()
             .map(|r| (r.name.clone(), r.roc.clone()))
@@ -243,7 +248,7 @@ fn finish_method(
         if wants("npy") {
             write_atomic(
                 &distances.join(format!("{file}.npy")),
-                &npy_bytes(m.values())?,
+                &npy_bytes(m.values()),
             )?;
         }
     }

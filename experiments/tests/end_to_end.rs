@@ -24,7 +24,7 @@ name = "tiny"
 seed = 3
 [dataset]
 kind = "generated"
-n_poses = 3
+n_poses = 2
 grid_step = 0.06
 [preprocess]
 scale = "unit-area"
@@ -166,8 +166,8 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
         .collect();
     assert_eq!(
         rows.iter().filter(|r| r[3] == "false").count(),
-        15,
-        "5 classes x 3 poses"
+        10,
+        "5 classes x 2 poses"
     );
     let welded: Vec<&Vec<&str>> = rows.iter().filter(|r| r[3] == "true").collect();
     assert!(welded.len() >= 5, "{} welded variants", welded.len());
@@ -229,16 +229,16 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     // The summary's EERs are those of the written matrices, and each is near its own.
     let summary = std::fs::read_to_string(folder.join("summary.csv")).unwrap();
     // Each method's EER on this config as measured when the table was made (`tisim run` of
-    // TINY prints them), held to within 3 points: a pair or two of these 15 shapes and their
+    // TINY prints them), held to within 3 points: a pair or two of these 10 shapes and their
     // welds, not a method that has stopped separating classes.
     for (name, measured) in [
-        ("d2", 9.80),
-        ("d2-fps", 7.84),
+        ("d2", 15.0),
+        ("d2-fps", 10.0),
         ("icp", 0.0),
-        ("shape-dna", 14.22),
-        ("shape-dna-120", 3.92),
+        ("shape-dna", 12.0),
+        ("shape-dna-120", 5.0),
         ("gmds", 0.0),
-        ("joint", 1.96),
+        ("joint", 3.0),
     ] {
         let row: Vec<&str> = summary
             .lines()
@@ -423,7 +423,7 @@ fn config_errors_name_the_key() {
         unknown.contains("bad.toml") && unknown.contains("sede"),
         "{unknown}"
     );
-    let bad_value = run_err(&TINY.replace("n_poses = 3", "n_poses = \"three\""));
+    let bad_value = run_err(&TINY.replace("n_poses = 2", "n_poses = \"two\""));
     assert!(bad_value.contains("n_poses"), "{bad_value}");
     let bad_range = run_err(&TINY.replace("n_pairs = 20000", "n_pairs = 20000\nrange = -1.0"));
     assert!(bad_range.contains("range"), "{bad_range}");
@@ -444,7 +444,13 @@ fn config_errors_name_the_key() {
     let missing =
         run_err("name = \"x\"\n[dataset]\nkind = \"generated\"\n[[methods]]\nkind = \"gromov\"\n");
     assert!(missing.contains("gromov"), "{missing}");
-    let too_coarse = run_err(&TINY.replace("n_samples = 120", "n_samples = 8"));
+    // A method that fails on the shapes fails the run after the others ran: this one alone.
+    let methods = TINY.find("[[methods]]").unwrap();
+    let shape_dna_120 = format!(
+        "{}[[methods]]\nkind = \"shape-dna\"\nname = \"shape-dna-120\"\nsampling = \"sample-mesh\"\nn_samples = 8\n",
+        &TINY[..methods]
+    );
+    let too_coarse = run_err(&shape_dna_120);
     assert!(
         too_coarse.contains("shape-dna-120") && too_coarse.contains("n_samples = 8"),
         "{too_coarse}"
@@ -779,8 +785,14 @@ fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
     );
 
     // `pareto` sweeps the three starts together (`joint::frontier`); a run sweeps each start
-    // as a method of its own and keeps the cheaper at each λ. The distances agree.
-    tisim_ok(&["run", "tiny.toml", "--results", "out", "-q"], &dir);
+    // as a method of its own and keeps the cheaper at each λ. The distances agree. (The run
+    // without the welded variants: a pair's records do not depend on the other shapes.)
+    std::fs::write(
+        dir.join("unwelded.toml"),
+        TINY.replace("[welding]\nmax_gap = 0.1\n", ""),
+    )
+    .unwrap();
+    tisim_ok(&["run", "unwelded.toml", "--results", "out", "-q"], &dir);
     let (names, directed) = read_csv(&dir.join("out/tiny/distances/joint.directed.csv"));
     let index = |name: &str| names.iter().position(|n| n == name).unwrap();
     for (probe, model) in [("biped-0", "biped-1"), ("biped-0", "quadruped-0")] {

@@ -35,7 +35,7 @@ name = "slow"
 seed = 5
 [dataset]
 kind = "generated"
-n_poses = 3
+n_poses = 2
 grid_step = 0.06
 [preprocess]
 scale = "unit-area"

@@ -6,6 +6,11 @@ use crate::error::EvalError;
 
 /// How an asymmetric distance `d(i, j) != d(j, i)` is made symmetric.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Symmetrization {
     /// `max(d(i, j), d(j, i))`: the usual choice for Hausdorff-type distances.
     #[default]

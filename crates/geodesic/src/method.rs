@@ -8,6 +8,11 @@ use crate::solver::DistanceSolver;
 
 /// Which solver computes geodesic distances.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum GeodesicMethod {
     /// Fast marching with point-source updates and obtuse corners unfolded (the default: the
     /// most accurate).

@@ -256,6 +256,11 @@ const MAX_SWEEPS: usize = 100_000;
 
 /// The weights of the stress's pairs, by their probe distance δ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Weighting {
     /// `w = 1`: the GMDS papers' stress.
     #[default]

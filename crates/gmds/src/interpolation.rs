@@ -23,6 +23,11 @@ use crate::model::{Model, SurfacePoint};
 
 /// The rule for distances between interior points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Interpolation {
     /// Unfolded three-point interpolation of squared distances (exact on flat meshes).
     #[default]

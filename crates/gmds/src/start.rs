@@ -159,6 +159,11 @@ pub(crate) struct StartSearch<'a> {
 
 /// How a start places the probe's points from an assignment of its extremities.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Placement {
     /// Each point at the sample whose distances to the assigned extremities best match its
     /// own (the first search's rule).

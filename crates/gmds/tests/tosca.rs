@@ -2,12 +2,28 @@
 //! the known vertex correspondence of each class's poses, classes, and welds. Skipped, saying
 //! why, where the shared data is absent (CI has it and sets `TISIM_REQUIRE_DATA`).
 
+#![allow(clippy::print_stderr)]
+
 mod common;
 
 use std::sync::OnceLock;
 
 use gmds::{GmdsParams, embed, intrinsic_distance};
 use rayon::prelude::*;
+
+/// The paper's sampling: 100 probe points into 1000 model samples. (At half of it, 50 into
+/// 500, the checks below no longer hold: the mean correspondence error is 3.93% and gorilla's
+/// 10.6%, and david comes nearer victoria0 than its own other pose; measured by this file at
+/// those values.)
+const N_SAMPLES: usize = 1000;
+const N_PROBE: usize = 100;
+
+/// The defaults, whose `n_probe` is the paper's.
+fn params() -> GmdsParams {
+    let params = GmdsParams::default();
+    assert_eq!(params.n_probe, N_PROBE);
+    params
+}
 
 /// Two poses of every TOSCA class.
 const PAIRS: [(&str, &str, &str); 9] = [
@@ -32,7 +48,13 @@ fn shapes(test: &str) -> Option<&'static [common::Prepared]> {
             .flat_map(|&(_, a, b)| [a, b])
             .collect::<Vec<_>>()
             .par_iter()
-            .map(|name| common::prepare(&data.join("tosca").join(format!("{name}.off")), 1000, 0))
+            .map(|name| {
+                common::prepare(
+                    &data.join("tosca").join(format!("{name}.off")),
+                    N_SAMPLES,
+                    0,
+                )
+            })
             .collect()
     }))
 }
@@ -42,7 +64,7 @@ fn embeddings_find_the_true_correspondence_up_to_left_right_symmetry() {
     let Some(shapes) = shapes("embeddings_find_the_true_correspondence") else {
         return;
     };
-    let params = GmdsParams::default();
+    let params = params();
     let errors: Vec<(&str, f64)> = PAIRS
         .par_iter()
         .enumerate()
@@ -57,6 +79,7 @@ fn embeddings_find_the_true_correspondence_up_to_left_right_symmetry() {
         })
         .collect();
     let mean = errors.iter().map(|e| e.1).sum::<f64>() / errors.len() as f64;
+    eprintln!("mean error {mean:.2}% of the diameter: {errors:?}");
     let worst = errors
         .iter()
         .copied()
@@ -80,7 +103,7 @@ fn within_class_distances_are_below_between_class_ones() {
     let Some(shapes) = shapes("within_class_distances_are_below_between_class_ones") else {
         return;
     };
-    let params = GmdsParams::default();
+    let params = params();
     let n = shapes.len();
     let d = common::distance_matrix(shapes, &params);
     let mut report = Vec::new();
@@ -102,6 +125,7 @@ fn within_class_distances_are_below_between_class_ones() {
             shapes[nearest].name
         ));
     }
+    eprintln!("{}", report.join("; "));
     assert!(ok, "{}", report.join("; "));
 }
 
@@ -130,7 +154,7 @@ fn welds_make_a_shape_farther_from_its_own_class() {
         ("michael2", "michael1"),
         ("gorilla8", "gorilla5"),
     ];
-    let params = GmdsParams::default();
+    let params = params();
     let find = |name: &str| {
         shapes
             .iter()
@@ -145,12 +169,12 @@ fn welds_make_a_shape_farther_from_its_own_class() {
             let (welded, weld_report) =
                 datasets::weld(&mesh, &datasets::WeldParams::default()).unwrap();
             assert!(weld_report.is_complete(), "{name}: welds not found");
-            let welded = common::prepare_mesh(name.into(), welded, report.vertex_map, 1000, 0);
+            let welded = common::prepare_mesh(name.into(), welded, report.vertex_map, N_SAMPLES, 0);
             let built;
             let original = match shapes.iter().find(|s| s.name == name) {
                 Some(shape) => shape,
                 None => {
-                    built = common::prepare(&path, 1000, 0);
+                    built = common::prepare(&path, N_SAMPLES, 0);
                     &built
                 }
             };
@@ -164,6 +188,7 @@ fn welds_make_a_shape_farther_from_its_own_class() {
             (name.to_string(), before, after)
         })
         .collect();
+    eprintln!("distance to the class before and after welding: {growth:?}");
     let bad: Vec<_> = growth
         .iter()
         .filter(|(_, before, after)| *after <= WELD_GROWTH * before)

@@ -14,6 +14,11 @@ use crate::probe::{Probe, edge_lengths};
 
 /// Which intrinsic term d_int measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum IntrinsicTerm {
     /// All pairs: `(1/N²) ‖D̂(Z) − D_X̂‖²_F` with D̂ by Dijkstra on the probe's edges (eq. 24;
     /// default).
@@ -35,6 +40,11 @@ impl IntrinsicTerm {
 
 /// How the inner problem of eq. 30 models d²(z_i, Ŷ) around the current closest point y*_i.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Misfit {
     /// `‖z_i − y*_i‖²` with y* fixed (eq. 29, the paper's, as in point-to-point ICP): exact at
     /// the current Z but blind to sliding along the surface, so the outer iteration converges

@@ -19,6 +19,11 @@ use crate::probe::Probe;
 
 /// The minimiser of the inner problem (step 3 of section 4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Solver {
     /// Nonlinear conjugate gradients (Polak–Ribière+, More–Thuente line search with c₂ = 0.1):
     /// the paper's choice, and the default.

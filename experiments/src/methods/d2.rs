@@ -7,7 +7,6 @@ use serde::{Deserialize, Serialize};
 use super::sampling::{Sampling, SamplingKeys, SamplingRule, farthest_points};
 use super::{Configured, Method, Registration, keys_table, parse_keys};
 use crate::codec::{Decoder, Encoder};
-use crate::config::GeodesicConfig;
 use crate::dataset::Shape;
 use crate::pairwise::Scalar;
 use crate::store::Cache;
@@ -26,7 +25,7 @@ struct Keys {
     n_samples: Option<usize>,
     /// The solver of farthest-point sampling.
     #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<GeodesicConfig>,
+    geodesic: Option<geodesic::GeodesicMethod>,
     /// Random pairs of points.
     #[serde(skip_serializing_if = "Option::is_none")]
     n_pairs: Option<usize>,

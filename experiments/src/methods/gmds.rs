@@ -3,7 +3,7 @@
 //! the other's sample mesh of `n_samples` points, both ways, with the cross term of eq. 13.
 //! Symmetric: one comparison per pair computes both directions.
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 use super::sampling::{
@@ -11,7 +11,6 @@ use super::sampling::{
 };
 use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
 use crate::codec::{Decoder, Encoder};
-use crate::config::GeodesicConfig;
 use crate::dataset::Shape;
 use crate::pairwise::Record;
 use crate::store::Cache;
@@ -33,19 +32,19 @@ struct Keys {
     n_samples: Option<usize>,
     /// The solver of the sampling and of the distances.
     #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<GeodesicConfig>,
+    geodesic: Option<geodesic::GeodesicMethod>,
     /// Probe points per shape (the paper: 100).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_probe: Option<usize>,
     /// `"three-point"` or `"bilinear"`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    interpolation: Option<String>,
+    interpolation: Option<gmds::Interpolation>,
     /// The exponent p of the distortion (2 to 64).
     #[serde(skip_serializing_if = "Option::is_none")]
     norm: Option<f64>,
     /// `"elastic"`, `"sammon"` or `"uniform"` weights of the stress.
     #[serde(skip_serializing_if = "Option::is_none")]
-    weighting: Option<String>,
+    weighting: Option<gmds::Weighting>,
     /// Include dis(φ, ψ) of eq. 13.
     #[serde(skip_serializing_if = "Option::is_none")]
     cross_term: Option<bool>,
@@ -75,7 +74,7 @@ struct Keys {
     jumps: Option<bool>,
     /// How starts place the probe's points: `"extremities"`, `"sequential"` or `"both"`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    placement: Option<String>,
+    placement: Option<gmds::Placement>,
     /// Placed points besides the extremities that sequential placement fits each point
     /// against, its nearest (0: all).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -112,29 +111,11 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         unreachable!("only sample-mesh is allowed")
     };
     let d = gmds::GmdsParams::default();
-    let interpolation = match &keys.interpolation {
-        None => d.interpolation,
-        Some(name) => gmds::Interpolation::from_name(name).ok_or_else(|| {
-            anyhow!("interpolation = \"{name}\": expected \"three-point\" or \"bilinear\"")
-        })?,
-    };
-    let weighting = match &keys.weighting {
-        None => d.weighting,
-        Some(name) => gmds::Weighting::from_name(name).ok_or_else(|| {
-            anyhow!("weighting = \"{name}\": expected \"elastic\", \"sammon\" or \"uniform\"")
-        })?,
-    };
-    let placement = match &keys.placement {
-        None => d.placement,
-        Some(name) => gmds::Placement::from_name(name).ok_or_else(|| {
-            anyhow!("placement = \"{name}\": expected \"extremities\", \"sequential\" or \"both\"")
-        })?,
-    };
     let params = gmds::GmdsParams {
         n_probe: keys.n_probe.unwrap_or(d.n_probe),
-        interpolation,
+        interpolation: keys.interpolation.unwrap_or(d.interpolation),
         norm: keys.norm.unwrap_or(d.norm),
-        weighting,
+        weighting: keys.weighting.unwrap_or(d.weighting),
         cross_term: keys.cross_term.unwrap_or(d.cross_term),
         n_extremities: keys.n_extremities.unwrap_or(d.n_extremities),
         n_model_extremities: keys.n_model_extremities.unwrap_or(d.n_model_extremities),
@@ -144,7 +125,7 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         n_starts: keys.n_starts.unwrap_or(d.n_starts),
         n_coarse: keys.n_coarse.unwrap_or(d.n_coarse),
         jumps: keys.jumps.unwrap_or(d.jumps),
-        placement,
+        placement: keys.placement.unwrap_or(d.placement),
         n_anchors: keys.n_anchors.unwrap_or(d.n_anchors),
         histogram_weight: keys.histogram_weight.unwrap_or(d.histogram_weight),
         max_iterations: keys.max_iterations.unwrap_or(d.max_iterations),
@@ -362,11 +343,11 @@ impl Method for Gmds {
         keys_table(&Keys {
             sampling: Some(SamplingRule::SampleMesh),
             n_samples: Some(self.sampling.n_samples),
-            geodesic: Some(GeodesicConfig::from_method(self.sampling.geodesic)),
+            geodesic: Some(self.sampling.geodesic),
             n_probe: Some(p.n_probe),
-            interpolation: Some(p.interpolation.name().to_string()),
+            interpolation: Some(p.interpolation),
             norm: Some(p.norm),
-            weighting: Some(p.weighting.name().to_string()),
+            weighting: Some(p.weighting),
             cross_term: Some(p.cross_term),
             n_extremities: Some(p.n_extremities),
             n_model_extremities: Some(p.n_model_extremities),
@@ -376,7 +357,7 @@ impl Method for Gmds {
             n_starts: Some(p.n_starts),
             n_coarse: Some(p.n_coarse),
             jumps: Some(p.jumps),
-            placement: Some(p.placement.name().to_string()),
+            placement: Some(p.placement),
             n_anchors: Some(p.n_anchors),
             histogram_weight: Some(p.histogram_weight),
             max_iterations: Some(p.max_iterations),

@@ -7,7 +7,6 @@ use serde::{Deserialize, Serialize};
 use super::sampling::{Sampling, SamplingKeys, SamplingRule, farthest_points};
 use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
 use crate::codec::{Decoder, Encoder};
-use crate::config::{GeodesicConfig, SymmetrizeConfig};
 use crate::dataset::Shape;
 use crate::pairwise::Record;
 use crate::store::Cache;
@@ -26,7 +25,7 @@ struct Keys {
     n_samples: Option<usize>,
     /// The solver of the sampling.
     #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<GeodesicConfig>,
+    geodesic: Option<geodesic::GeodesicMethod>,
     /// `"point-to-point"` or `"point-to-plane"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     variant: Option<Variant>,
@@ -50,7 +49,7 @@ struct Keys {
     distance: Option<DistanceKind>,
     /// `"max"`, `"mean"` or `"min"` of d(i, j) and d(j, i).
     #[serde(skip_serializing_if = "Option::is_none")]
-    symmetrize: Option<SymmetrizeConfig>,
+    symmetrize: Option<eval::Symmetrization>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -78,7 +77,7 @@ struct Icp {
     sampling: geodesic::FarthestPointParams,
     params: icp::IcpParams,
     distance: DistanceKind,
-    symmetrize: SymmetrizeConfig,
+    symmetrize: eval::Symmetrization,
 }
 
 fn parse(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured>> {
@@ -117,7 +116,7 @@ fn parse(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured
         params,
         distance: keys.distance.unwrap_or_default(),
         // The larger of the two directions: the Hausdorff-type symmetrisation of eq. 7.
-        symmetrize: keys.symmetrize.unwrap_or(SymmetrizeConfig::Max),
+        symmetrize: keys.symmetrize.unwrap_or(eval::Symmetrization::Max),
     }))
 }
 
@@ -208,7 +207,7 @@ impl Method for Icp {
         keys_table(&Keys {
             sampling: Some(SamplingRule::FarthestPoint),
             n_samples: Some(self.sampling.n_samples),
-            geodesic: Some(GeodesicConfig::from_method(self.sampling.geodesic)),
+            geodesic: Some(self.sampling.geodesic),
             variant: Some(match p.variant {
                 icp::IcpVariant::PointToPoint => Variant::PointToPoint,
                 icp::IcpVariant::PointToPlane => Variant::PointToPlane,
@@ -235,7 +234,7 @@ impl Method for Icp {
         false
     }
     fn symmetrization(&self) -> eval::Symmetrization {
-        self.symmetrize.policy()
+        self.symmetrize
     }
     fn describe(&self, shape: &Shape, cache: &Cache) -> Result<Self::Description> {
         let normals = shape.mesh.vertex_normals();

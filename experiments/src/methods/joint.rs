@@ -16,9 +16,11 @@ use serde::{Deserialize, Serialize};
 use super::gmds::GmdsRecord;
 use super::icp::IcpRecord;
 use super::sampling::{Sampling, SamplingKeys, SamplingRule, cached_sampled_surface};
-use super::{Computed, Configured, Inputs, Method, Need, Registration, keys_table, parse_keys};
+use super::{
+    Computed, Configured, Frontiers, Inputs, Method, Morph, Need, Registration, keys_table,
+    parse_keys,
+};
 use crate::codec::{Decoder, Encoder};
-use crate::config::{GeodesicConfig, SymmetrizeConfig};
 use crate::dataset::Shape;
 use crate::pairwise::{PairRecords, Record};
 use crate::store::Cache;
@@ -43,7 +45,7 @@ struct Keys {
     n_samples: Option<usize>,
     /// The solver of the sampling (and of `reference = "fast-marching"`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<GeodesicConfig>,
+    geodesic: Option<geodesic::GeodesicMethod>,
     /// Probe points per shape (the paper: 100).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_probe: Option<usize>,
@@ -67,7 +69,7 @@ struct Keys {
     epsilon: Option<f64>,
     /// `"min"`, `"mean"` or `"max"` of d(i, j) and d(j, i).
     #[serde(skip_serializing_if = "Option::is_none")]
-    symmetrize: Option<SymmetrizeConfig>,
+    symmetrize: Option<eval::Symmetrization>,
     /// Starts: `"identity"` or names of ICP and GMDS methods of this config.
     #[serde(skip_serializing_if = "Option::is_none")]
     init: Option<Vec<String>>,
@@ -76,16 +78,16 @@ struct Keys {
     closest: Option<ClosestKind>,
     /// The inner problem's misfit: `"plane"` (point-to-plane) or `"point"` (eq. 29).
     #[serde(skip_serializing_if = "Option::is_none")]
-    misfit: Option<MisfitKind>,
+    misfit: Option<joint::Misfit>,
     /// Nearest model points averaged by `inverse-distance`.
     #[serde(skip_serializing_if = "Option::is_none")]
     closest_k: Option<usize>,
     /// `"global"` (eq. 24) or `"local"` (eq. 20).
     #[serde(skip_serializing_if = "Option::is_none")]
-    intrinsic: Option<IntrinsicKind>,
+    intrinsic: Option<joint::IntrinsicTerm>,
     /// `"conjugate-gradient"` or `"lbfgs"`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    solver: Option<SolverKind>,
+    solver: Option<joint::Solver>,
     /// Most outer iterations per λ.
     #[serde(skip_serializing_if = "Option::is_none")]
     max_outer: Option<usize>,
@@ -100,6 +102,7 @@ struct Keys {
     safeguard: Option<bool>,
 }
 
+/// Where D_X̂ comes from (the runner's choice: the library takes the matrix or the graph).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 enum ReferenceKind {
@@ -107,6 +110,8 @@ enum ReferenceKind {
     FastMarching,
 }
 
+/// The name of a `joint::Scalarization`, whose parameter is a key of its own in the config
+/// (`scalar_lambda`, `epsilon`), so that the entry stays a flat table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 enum ScalarizationKind {
@@ -117,32 +122,12 @@ enum ScalarizationKind {
     Utopia,
 }
 
+/// The name of a `joint::ClosestPoint` (its `k` is the key `closest_k`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 enum ClosestKind {
     Surface,
     InverseDistance,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-enum MisfitKind {
-    Plane,
-    Point,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-enum IntrinsicKind {
-    Global,
-    Local,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-enum SolverKind {
-    ConjugateGradient,
-    Lbfgs,
 }
 
 /// The λ of the default `lambda-norm`: both terms are mean squared lengths, so λ = 1 weighs a
@@ -165,12 +150,22 @@ pub struct Joint {
     reference: ReferenceKind,
     lambdas: Vec<f64>,
     scalarization: joint::Scalarization,
-    symmetrize: SymmetrizeConfig,
+    symmetrize: eval::Symmetrization,
     init: Vec<String>,
     params: joint::JointParams,
 }
 
 fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configured>> {
+    let joint = parse_joint(name, keys)?;
+    Ok(if joint.init.len() > 1 {
+        Box::new(MultiStart::new(joint))
+    } else {
+        Box::new(joint)
+    })
+}
+
+/// The method of an entry's keys, with every start in `init`.
+fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
     let keys: Keys = parse_keys(keys, &[])?;
     let Sampling::SampleMesh(sampling) = Sampling::from_keys(
         SamplingKeys {
@@ -256,34 +251,22 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
     }
     let d = joint::JointParams::default();
     let params = joint::JointParams {
-        intrinsic: match keys.intrinsic {
-            Some(IntrinsicKind::Local) => joint::IntrinsicTerm::Local,
-            Some(IntrinsicKind::Global) => joint::IntrinsicTerm::Global,
-            None => d.intrinsic,
-        },
+        intrinsic: keys.intrinsic.unwrap_or(d.intrinsic),
         closest: match closest_kind {
             ClosestKind::Surface => joint::ClosestPoint::Surface,
             ClosestKind::InverseDistance => joint::ClosestPoint::InverseDistance {
                 k: keys.closest_k.unwrap_or(CLOSEST_K),
             },
         },
-        misfit: match keys.misfit {
-            Some(MisfitKind::Plane) => joint::Misfit::Plane,
-            Some(MisfitKind::Point) => joint::Misfit::Point,
-            None => d.misfit,
-        },
-        solver: match keys.solver {
-            Some(SolverKind::Lbfgs) => joint::Solver::Lbfgs,
-            Some(SolverKind::ConjugateGradient) => joint::Solver::ConjugateGradient,
-            None => d.solver,
-        },
+        misfit: keys.misfit.unwrap_or(d.misfit),
+        solver: keys.solver.unwrap_or(d.solver),
         max_outer: keys.max_outer.unwrap_or(d.max_outer),
         max_inner: keys.max_inner.unwrap_or(d.max_inner),
         tolerance: keys.tolerance.unwrap_or(d.tolerance),
         safeguard: keys.safeguard.unwrap_or(d.safeguard),
     };
     params.check()?;
-    let joint = Joint {
+    Ok(Joint {
         name: name.to_string(),
         sampling,
         n_probe,
@@ -294,14 +277,9 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
         // The smaller of the two directions: a welded probe cannot open its weld to fit the
         // unwelded model, while the unwelded probe fits the welded model (the glove fits the
         // hand with glued fingers, section 3), so one direction survives topological noise.
-        symmetrize: keys.symmetrize.unwrap_or(SymmetrizeConfig::Min),
+        symmetrize: keys.symmetrize.unwrap_or(eval::Symmetrization::Min),
         init,
         params,
-    };
-    Ok(if joint.init.len() > 1 {
-        Box::new(MultiStart::new(joint))
-    } else {
-        Box::new(joint)
     })
 }
 
@@ -353,6 +331,9 @@ impl Configured for MultiStart {
     fn needs(&self) -> Vec<Need> {
         Method::needs(&self.joint)
     }
+    fn check_need(&self, need: &Need, kind: &str, theirs: &toml::Table) -> Result<()> {
+        Method::check_need(&self.joint, need, kind, theirs)
+    }
     fn compute(&self, context: &super::RunContext, inputs: &Inputs) -> Result<Computed> {
         let parts = self
             .starts
@@ -372,8 +353,8 @@ impl Configured for MultiStart {
             self.joint.distance(r)
         }))
     }
-    fn as_any(&self) -> &dyn std::any::Any {
-        &self.joint
+    fn frontiers(&self) -> Option<&dyn Frontiers> {
+        Some(&self.joint)
     }
 }
 
@@ -395,20 +376,6 @@ fn best_start(records: &[&JointRecord]) -> JointRecord {
         }
     }
     best
-}
-
-/// A pair's frontier with what drawing its morph needs.
-pub struct Morph {
-    /// The frontier, Z at every λ included.
-    pub frontier: joint::Frontier,
-    /// The probe's sample-mesh triangles (over Z's points).
-    pub probe_triangles: Vec<[u32; 3]>,
-    /// The model's sample points.
-    pub model_points: Vec<[f64; 3]>,
-    /// The model's sample-mesh triangles.
-    pub model_triangles: Vec<[u32; 3]>,
-    /// The configured scalar distance of the frontier.
-    pub value: f64,
 }
 
 /// One λ of a pair's frontier.
@@ -507,11 +474,8 @@ pub struct JointShape {
     given_reference: Option<ndarray::Array2<f64>>,
 }
 
-impl Joint {
-    /// The frontier of each of `pairs` (indices into `context.shapes`) with the deformed probe
-    /// at every λ, and each pair's probe triangles and model surface (for drawing the morphs).
-    /// `inputs` holds the records of the methods `init` names, on the same shapes.
-    pub fn frontiers(
+impl Frontiers for Joint {
+    fn frontiers(
         &self,
         context: &super::RunContext,
         inputs: &Inputs,
@@ -534,7 +498,9 @@ impl Joint {
             })
             .collect()
     }
+}
 
+impl Joint {
     fn sweep(
         &self,
         probe: &JointShape,
@@ -589,7 +555,6 @@ impl Joint {
                     return Ok(x.iter().map(|&p| record.motion.apply(p)).collect());
                 }
                 let records = inputs.records::<GmdsRecord>(init)?;
-                self.check_gmds_sampling(init, inputs)?;
                 // Read as (i, j): its forward embedding is i's probe in j's model.
                 let record = records
                     .get(i, j)
@@ -598,24 +563,6 @@ impl Joint {
                     .with_context(|| format!("init = \"{init}\""))
             })
             .collect()
-    }
-
-    /// A GMDS start is only meaningful on the same probe and model samples.
-    fn check_gmds_sampling(&self, init: &str, inputs: &Inputs) -> Result<()> {
-        let theirs = inputs.resolved(init)?;
-        let ours = Method::resolved(self);
-        for key in ["n_samples", "geodesic", "n_probe"] {
-            if theirs.get(key) != ours.get(key) {
-                bail!(
-                    "init = \"{init}\": its {key} is {} but this method's is {}; a GMDS start needs the same samples",
-                    theirs
-                        .get(key)
-                        .map_or("unset".to_string(), |v| v.to_string()),
-                    ours.get(key).map_or("unset".to_string(), |v| v.to_string())
-                );
-            }
-        }
-        Ok(())
     }
 }
 
@@ -712,7 +659,7 @@ impl Method for Joint {
         keys_table(&Keys {
             sampling: Some(SamplingRule::SampleMesh),
             n_samples: Some(self.sampling.n_samples),
-            geodesic: Some(GeodesicConfig::from_method(self.sampling.geodesic)),
+            geodesic: Some(self.sampling.geodesic),
             n_probe: Some(self.n_probe),
             n_coarse: Some(self.n_coarse),
             reference: Some(self.reference),
@@ -724,18 +671,9 @@ impl Method for Joint {
             init: Some(self.init.clone()),
             closest: Some(closest),
             closest_k,
-            misfit: Some(match p.misfit {
-                joint::Misfit::Plane => MisfitKind::Plane,
-                joint::Misfit::Point => MisfitKind::Point,
-            }),
-            intrinsic: Some(match p.intrinsic {
-                joint::IntrinsicTerm::Global => IntrinsicKind::Global,
-                joint::IntrinsicTerm::Local => IntrinsicKind::Local,
-            }),
-            solver: Some(match p.solver {
-                joint::Solver::ConjugateGradient => SolverKind::ConjugateGradient,
-                joint::Solver::Lbfgs => SolverKind::Lbfgs,
-            }),
+            misfit: Some(p.misfit),
+            intrinsic: Some(p.intrinsic),
+            solver: Some(p.solver),
             max_outer: Some(p.max_outer),
             max_inner: Some(p.max_inner),
             tolerance: Some(p.tolerance),
@@ -765,10 +703,33 @@ impl Method for Joint {
         false
     }
     fn symmetrization(&self) -> eval::Symmetrization {
-        self.symmetrize.policy()
+        self.symmetrize
     }
     fn distance(&self, record: &JointRecord) -> f64 {
         self.scalarization.of_points(&record.frontier())
+    }
+    fn frontiers(&self) -> Option<&dyn Frontiers> {
+        Some(self)
+    }
+    /// A GMDS start is only meaningful on the same probe and model samples.
+    fn check_need(&self, need: &Need, kind: &str, theirs: &toml::Table) -> Result<()> {
+        if kind != "gmds" {
+            return Ok(());
+        }
+        let ours = Method::resolved(self);
+        for key in ["n_samples", "geodesic", "n_probe"] {
+            if theirs.get(key) != ours.get(key) {
+                let shown = |t: &toml::Table| t.get(key).map_or("unset".into(), |v| v.to_string());
+                bail!(
+                    "{} = \"{}\": its {key} is {} but this method's is {}; a GMDS start needs the same samples",
+                    need.key,
+                    need.method,
+                    shown(theirs),
+                    shown(&ours)
+                );
+            }
+        }
+        Ok(())
     }
     fn needs(&self) -> Vec<Need> {
         self.init
@@ -961,17 +922,10 @@ mod tests {
     use super::*;
 
     /// A joint method of these keys (besides small sample counts).
-    fn joint(extra: &str) -> Box<dyn Configured> {
+    fn joint(extra: &str) -> Joint {
         let keys: toml::Table =
             toml::from_str(&format!("n_samples = 50\nn_probe = 10\n{extra}")).expect("valid TOML");
-        parse("joint", &keys, 1).expect("valid keys")
-    }
-
-    fn as_joint(method: &dyn Configured) -> &Joint {
-        method
-            .as_any()
-            .downcast_ref::<Joint>()
-            .expect("a joint method")
+        parse_joint("joint", &keys).expect("valid keys")
     }
 
     fn record() -> JointRecord {
@@ -1009,15 +963,18 @@ mod tests {
     #[test]
     fn scalarisations_share_records_and_read_them_differently() {
         let (norm, area) = (joint(""), joint("scalarization = \"area\""));
-        assert_eq!(norm.compare_key(), area.compare_key());
-        assert_ne!(norm.compare_key(), joint("lambdas = [1.0]").compare_key());
+        assert_eq!(Method::compare_key(&norm), Method::compare_key(&area));
+        assert_ne!(
+            Method::compare_key(&norm),
+            Method::compare_key(&joint("lambdas = [1.0]"))
+        );
         let r = record();
         // The straight frontier from (0, 2) to (2, 0): min(d_int + d_ext) = 2, area 2, and the
         // equal point 1.
-        assert_eq!(as_joint(norm.as_ref()).distance(&r), 2.0);
-        assert_eq!(as_joint(area.as_ref()).distance(&r), 2.0);
+        assert_eq!(norm.distance(&r), 2.0);
+        assert_eq!(area.distance(&r), 2.0);
         let equal = joint("scalarization = \"equal\"");
-        assert_eq!(as_joint(equal.as_ref()).distance(&r), 1.0);
+        assert_eq!(equal.distance(&r), 1.0);
     }
 
     #[test]

@@ -37,7 +37,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::codec::{Decoder, Encoder};
-use crate::config::MethodConfig;
+use crate::config::{Config, MethodConfig};
 use crate::dataset::Shape;
 use crate::pair_library;
 use crate::pairwise::{PairRecords, Record, pairwise};
@@ -79,6 +79,15 @@ pub trait Method: Send + Sync + 'static {
     fn needs(&self) -> Vec<Need> {
         Vec::new()
     }
+    /// The pairs' frontiers, for a method that sweeps one per pair (`tisim pareto`).
+    fn frontiers(&self) -> Option<&dyn Frontiers> {
+        None
+    }
+    /// Checks a method this one needs, of kind `kind`, by its keys with defaults written out:
+    /// at build, before any work (the joint distance refuses a GMDS start of other samples).
+    fn check_need(&self, _need: &Need, _kind: &str, _theirs: &toml::Table) -> Result<()> {
+        Ok(())
+    }
     /// Describes one shape (the runner caches the result).
     fn describe(&self, shape: &Shape, cache: &Cache) -> Result<Self::Description>;
     /// A description's bytes.
@@ -118,7 +127,6 @@ struct Finished {
     run_key: String,
     pair_identity: String,
     records: Arc<dyn Any + Send + Sync>,
-    resolved: toml::Table,
 }
 
 impl Inputs {
@@ -134,16 +142,6 @@ impl Inputs {
             .ok_or_else(|| anyhow!("method '{name}' keeps records of another type"))
     }
 
-    /// The resolved keys of the method called `name` (every default written out), so that a
-    /// method can check that another's sampling matches its own.
-    pub fn resolved(&self, name: &str) -> Result<&toml::Table> {
-        Ok(&self
-            .done
-            .get(name)
-            .ok_or_else(|| anyhow!("method '{name}' has not run"))?
-            .resolved)
-    }
-
     fn add(&mut self, method: &dyn Configured, computed: &Computed) {
         self.done.insert(
             method.name().to_string(),
@@ -151,7 +149,6 @@ impl Inputs {
                 run_key: computed.run_key.clone(),
                 pair_identity: computed.pair_identity.clone(),
                 records: computed.records.clone(),
-                resolved: method.resolved(),
             },
         );
     }
@@ -265,10 +262,39 @@ pub trait Configured: Send + Sync {
     fn symmetrization(&self) -> eval::Symmetrization;
     /// The methods it needs.
     fn needs(&self) -> Vec<Need>;
+    /// Checks a needed method of kind `kind` by its resolved keys.
+    fn check_need(&self, need: &Need, kind: &str, theirs: &toml::Table) -> Result<()>;
     /// Describes every shape and compares every pair.
     fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed>;
-    /// The method itself, for commands that need one kind's own interface (`tisim pareto`).
-    fn as_any(&self) -> &dyn Any;
+    /// The pairs' frontiers, for a method that sweeps one per pair (`tisim pareto`).
+    fn frontiers(&self) -> Option<&dyn Frontiers>;
+}
+
+/// What a method that sweeps a frontier per pair offers `tisim pareto`.
+pub trait Frontiers {
+    /// The frontier of each of `pairs` (indices into `context.shapes`) with the deformed probe
+    /// at every λ, and each pair's probe triangles and model surface (for drawing the morphs).
+    /// `inputs` holds the records of the methods it needs, on the same shapes.
+    fn frontiers(
+        &self,
+        context: &RunContext,
+        inputs: &Inputs,
+        pairs: &[(usize, usize)],
+    ) -> Result<Vec<Morph>>;
+}
+
+/// A pair's frontier with what drawing its morph needs.
+pub struct Morph {
+    /// The frontier, Z at every λ included.
+    pub frontier: ::joint::Frontier,
+    /// The probe's sample-mesh triangles (over Z's points).
+    pub probe_triangles: Vec<[u32; 3]>,
+    /// The model's sample points.
+    pub model_points: Vec<[f64; 3]>,
+    /// The model's sample-mesh triangles.
+    pub model_triangles: Vec<[u32; 3]>,
+    /// The configured scalar distance of the frontier.
+    pub value: f64,
 }
 
 impl<M: Method> Configured for M {
@@ -293,11 +319,14 @@ impl<M: Method> Configured for M {
     fn needs(&self) -> Vec<Need> {
         Method::needs(self)
     }
+    fn check_need(&self, need: &Need, kind: &str, theirs: &toml::Table) -> Result<()> {
+        Method::check_need(self, need, kind, theirs)
+    }
     fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed> {
         compute(self, context, inputs)
     }
-    fn as_any(&self) -> &dyn Any {
-        self
+    fn frontiers(&self) -> Option<&dyn Frontiers> {
+        Method::frontiers(self)
     }
 }
 
@@ -306,9 +335,11 @@ pub(crate) fn describe_all<M: Method>(
     method: &M,
     context: &RunContext,
 ) -> Result<Vec<M::Description>> {
-    let stage = context
-        .progress
-        .stage(&format!("{} describe", method.name()), context.shapes.len());
+    let stage = context.progress.stage(
+        &format!("{} describe", method.name()),
+        "describing each shape (read back from the cache where it is there)",
+        context.shapes.len(),
+    );
     let descriptions = context
         .shapes
         .par_iter()
@@ -389,7 +420,14 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
                 symmetric,
             );
             let checkpoint = context.out.join("partial").join(format!("{name}.pairs"));
-            let stage = context.progress.stage(&format!("{name} compare"), total);
+            let what = if symmetric {
+                "comparing each pair of shapes once (the distance is symmetric)"
+            } else {
+                "comparing each ordered pair of shapes (probe, model)"
+            };
+            let stage = context
+                .progress
+                .stage(&format!("{name} compare"), what, total);
             let run = pairwise(
                 n,
                 symmetric,
@@ -480,6 +518,26 @@ pub struct Plan {
     pub order: Vec<usize>,
 }
 
+impl Plan {
+    /// `config` with every default written out, the methods' included: the record of the
+    /// experiment (a run's `config.toml`).
+    pub fn resolved(&self, config: &Config) -> Config {
+        let mut resolved = config.with_dataset_defaults();
+        resolved.methods = self
+            .methods
+            .iter()
+            .zip(&config.methods)
+            .map(|(m, entry)| MethodConfig {
+                kind: m.kind().to_string(),
+                name: Some(m.name().to_string()),
+                keys: m.resolved(),
+                sweep: entry.sweep.clone(),
+            })
+            .collect();
+        resolved
+    }
+}
+
 /// Builds and checks every method of a config.
 pub fn build(configs: &[MethodConfig], seed: u64) -> Result<Plan> {
     let registry = registry();
@@ -541,6 +599,9 @@ pub fn build(configs: &[MethodConfig], seed: u64) -> Result<Plan> {
                     need.kinds.join(", ")
                 );
             }
+            method
+                .check_need(&need, methods[other].kind(), &methods[other].resolved())
+                .with_context(|| format!("methods[{k}] ('{}')", method.name()))?;
             mine.push(other);
         }
         needs.push(mine);
@@ -663,6 +724,95 @@ mod tests {
         assert!(checked >= 5, "{checked} configs found in {}", dir.display());
     }
 
+    /// `docs/configs.md`, the reference of every key, stays true: its annotated config loads
+    /// and builds, every key that any part of it resolves to (every default written out) is
+    /// written there (a commented `# key = ...` line counts), every method kind has an entry,
+    /// and each method entry's values are that kind's defaults.
+    #[test]
+    fn the_config_reference_names_every_key_at_its_default() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let text = std::fs::read_to_string(root.join("docs/configs.md")).unwrap();
+        let block = text
+            .split("```toml\n")
+            .nth(1)
+            .and_then(|rest| rest.split("```").next())
+            .expect("docs/configs.md has a ```toml block");
+        let dir = std::env::temp_dir().join(format!("tisim-reference-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("reference.toml");
+        std::fs::write(&path, block).unwrap();
+        let config = crate::config::Config::load(&path).unwrap();
+        let plan = build(&config.methods, config.seed).unwrap();
+        let resolved = toml::Table::try_from(plan.resolved(&config)).unwrap();
+        let written = |key: &str| {
+            block.lines().any(|line| {
+                let line = line.trim_start().trim_start_matches('#').trim_start();
+                line.strip_prefix(key)
+                    .is_some_and(|rest| rest.trim_start().starts_with('='))
+            })
+        };
+        fn keys(table: &toml::Table, out: &mut Vec<String>) {
+            for (key, value) in table {
+                out.push(key.clone());
+                match value {
+                    toml::Value::Table(t) => keys(t, out),
+                    toml::Value::Array(items) => {
+                        for item in items {
+                            if let toml::Value::Table(t) = item {
+                                keys(t, out);
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let mut all = Vec::new();
+        keys(&resolved, &mut all);
+        // A table is written as its header, `[name]` or `[[name]]`.
+        let header = |key: &str| {
+            block.lines().any(|line| {
+                let line = line.trim_start().trim_start_matches('#').trim_start();
+                line.starts_with(&format!("[{key}]")) || line.starts_with(&format!("[[{key}]]"))
+            })
+        };
+        let missing: Vec<&String> = all.iter().filter(|k| !written(k) && !header(k)).collect();
+        assert!(
+            missing.is_empty(),
+            "docs/configs.md does not name {missing:?}"
+        );
+        for registration in super::registry() {
+            if registration.kind == "echo" {
+                continue;
+            }
+            let entry = config
+                .methods
+                .iter()
+                .position(|m| m.kind == registration.kind)
+                .unwrap_or_else(|| panic!("docs/configs.md has no {} entry", registration.kind));
+            let bare = (registration.parse)("bare", &toml::Table::new(), config.seed)
+                .or_else(|_| {
+                    // A kind whose defaults need a key (Shape-DNA's sample mesh does not):
+                    // the reference's own sampling keys.
+                    let mut keys = toml::Table::new();
+                    for key in ["sampling", "n_samples"] {
+                        if let Some(v) = config.methods[entry].keys.get(key) {
+                            keys.insert(key.into(), v.clone());
+                        }
+                    }
+                    (registration.parse)("bare", &keys, config.seed)
+                })
+                .unwrap();
+            assert_eq!(
+                plan.methods[entry].resolved(),
+                bare.resolved(),
+                "docs/configs.md's {} entry is not that kind's defaults",
+                registration.kind
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     /// Every folder of committed results has its config in `configs/`, and a run's resolved
     /// config (its `config.toml`) is that config's today: rerunning the config reproduces it.
     #[test]
@@ -684,7 +834,10 @@ mod tests {
                     toml::from_str(&std::fs::read_to_string(&resolved).unwrap())
                         .unwrap_or_else(|e| panic!("{}: {e}", resolved.display()));
                 assert!(
-                    committed == config.resolved(),
+                    committed
+                        == build(&config.methods, config.seed)
+                            .unwrap()
+                            .resolved(&config),
                     "results/{name}/config.toml is not configs/{name}.toml resolved: rerun scripts/reproduce.sh"
                 );
             }

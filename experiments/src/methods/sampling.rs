@@ -6,7 +6,6 @@ use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 use crate::codec::{Decoder, Encoder};
-use crate::config::GeodesicConfig;
 use crate::dataset::Shape;
 use crate::store::{Cache, sha256_hex};
 
@@ -57,7 +56,7 @@ pub struct SamplingKeys {
     /// `n_samples`.
     pub n_samples: Option<usize>,
     /// `geodesic`.
-    pub geodesic: Option<GeodesicConfig>,
+    pub geodesic: Option<geodesic::GeodesicMethod>,
 }
 
 impl Sampling {
@@ -103,7 +102,7 @@ impl Sampling {
         }
         let fps = geodesic::FarthestPointParams {
             n_samples,
-            geodesic: keys.geodesic.unwrap_or_default().method(),
+            geodesic: keys.geodesic.unwrap_or_default(),
             ..geodesic::FarthestPointParams::default()
         };
         Ok(match rule {
@@ -116,8 +115,7 @@ impl Sampling {
 
     /// The keys with every default written out.
     pub fn keys(&self) -> SamplingKeys {
-        let geodesic =
-            |p: &geodesic::FarthestPointParams| Some(GeodesicConfig::from_method(p.geodesic));
+        let geodesic = |p: &geodesic::FarthestPointParams| Some(p.geodesic);
         match self {
             Sampling::Area(n) => SamplingKeys {
                 rule: Some(SamplingRule::Area),

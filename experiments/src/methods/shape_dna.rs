@@ -8,7 +8,6 @@ use serde::{Deserialize, Serialize};
 use super::sampling::{Sampling, SamplingKeys, SamplingRule};
 use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
 use crate::codec::{Decoder, Encoder};
-use crate::config::GeodesicConfig;
 use crate::dataset::Shape;
 use crate::pairwise::Scalar;
 use crate::store::Cache;
@@ -30,7 +29,7 @@ struct Keys {
     n_samples: Option<usize>,
     /// The solver of the sampling.
     #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<GeodesicConfig>,
+    geodesic: Option<geodesic::GeodesicMethod>,
     /// Nonzero eigenvalues kept (the paper: 20).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_eigenvalues: Option<usize>,
