@@ -13,7 +13,7 @@ mod d2;
 mod echo;
 mod gmds;
 mod icp;
-pub mod joint;
+mod joint;
 mod sampling;
 mod shape_dna;
 
