@@ -43,7 +43,8 @@ fn shapes(test: &str) -> Option<&'static [common::Prepared]> {
     static SHAPES: OnceLock<Vec<common::Prepared>> = OnceLock::new();
     let data = testdata::data_dir(test)?;
     Some(SHAPES.get_or_init(|| {
-        PAIRS
+        let started = std::time::Instant::now();
+        let shapes = PAIRS
             .iter()
             .flat_map(|&(_, a, b)| [a, b])
             .collect::<Vec<_>>()
@@ -55,7 +56,12 @@ fn shapes(test: &str) -> Option<&'static [common::Prepared]> {
                     0,
                 )
             })
-            .collect()
+            .collect();
+        eprintln!(
+            "18 shapes prepared in {:.0} s",
+            started.elapsed().as_secs_f64()
+        );
+        shapes
     }))
 }
 
@@ -105,7 +111,13 @@ fn within_class_distances_are_below_between_class_ones() {
     };
     let params = params();
     let n = shapes.len();
+    let started = std::time::Instant::now();
     let d = common::distance_matrix(shapes, &params);
+    eprintln!(
+        "{} symmetric distances in {:.0} s",
+        n * (n - 1) / 2,
+        started.elapsed().as_secs_f64()
+    );
     let mut report = Vec::new();
     let mut ok = true;
     for (k, &(class, _, _)) in PAIRS.iter().enumerate() {
