@@ -861,6 +861,60 @@ mod tests {
         assert!(checked >= 1, "no committed results found");
     }
 
+    /// The libraries' enums are keys by their `serde` names (kebab-case of the variant) and
+    /// named in reports and cache keys by their own `name()`: the two agree for every variant.
+    #[test]
+    fn library_enums_have_one_name_in_configs_and_reports() {
+        fn same<T: serde::Serialize>(variants: &[T], name: impl Fn(&T) -> &'static str) {
+            for v in variants {
+                assert_eq!(
+                    toml::Value::try_from(v).unwrap().as_str(),
+                    Some(name(v)),
+                    "{}",
+                    name(v)
+                );
+            }
+        }
+        same(&geodesic::GeodesicMethod::ALL, |m| m.name());
+        same(
+            &[
+                gmds::Weighting::Uniform,
+                gmds::Weighting::Sammon,
+                gmds::Weighting::Elastic,
+            ],
+            |w| w.name(),
+        );
+        same(
+            &[
+                gmds::Interpolation::ThreePoint,
+                gmds::Interpolation::Bilinear,
+            ],
+            |i| i.name(),
+        );
+        same(
+            &[
+                gmds::Placement::Extremities,
+                gmds::Placement::Sequential,
+                gmds::Placement::Both,
+            ],
+            |p| p.name(),
+        );
+        same(
+            &[
+                ::joint::IntrinsicTerm::Global,
+                ::joint::IntrinsicTerm::Local,
+            ],
+            |t| t.name(),
+        );
+        same(&[::joint::Misfit::Point, ::joint::Misfit::Plane], |m| {
+            m.name()
+        });
+        same(
+            &[::joint::Solver::ConjugateGradient, ::joint::Solver::Lbfgs],
+            |s| s.name(),
+        );
+    }
+
     #[test]
     fn a_panic_in_a_method_becomes_its_error() {
         use rayon::prelude::*;
