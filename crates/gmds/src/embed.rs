@@ -479,7 +479,7 @@ fn coarse_level<'a>(
                     if coarse.contains(&i) {
                         return points[i];
                     }
-                    solver.vertex_costs(i, &mut scratch.costs, &mut scratch.field);
+                    solver.vertex_costs(i, &mut scratch.costs, &mut scratch.pairs);
                     let v = (0..model.n_vertices())
                         .min_by(|&a, &b| scratch.costs[a].total_cmp(&scratch.costs[b]))
                         .expect("samples");
@@ -578,6 +578,12 @@ struct Solver<'a> {
     /// `Q(b_j)` of each point (zero for bilinear interpolation).
     q: Vec<f64>,
     active: Vec<usize>,
+    /// Every point's field at every sample, `fields[v * n + j]` for point j at sample v (its
+    /// interpolated distance, squared for three-point), kept current by [`Solver::set`]. A
+    /// point's cost then reads three contiguous runs, one per corner of its triangle, in
+    /// place of nine scattered distances per other point: the same values, so the same
+    /// stresses to the bit.
+    fields: Vec<f64>,
 }
 
 impl<'a> Solver<'a> {
@@ -597,6 +603,7 @@ impl<'a> Solver<'a> {
             q: vec![0.0; n],
             swappable: Vec::new(),
             active: Vec::with_capacity(n),
+            fields: vec![0.0; model.n_vertices() * n],
         }
     }
 
@@ -608,12 +615,10 @@ impl<'a> Solver<'a> {
         let mut pairs = 0usize;
         for (k, &i) in self.active.iter().enumerate() {
             let at = self.points[i];
-            let rows = self.rows(at);
+            let runs = self.runs(at);
             let edge_sq = self.model.edge_sq(at.triangle);
             for &j in &self.active[k + 1..] {
-                let d = self
-                    .rule
-                    .distance(edge_sq, at.barycentric, self.field(&rows, j));
+                let d = self.rule.distance(edge_sq, at.barycentric, field(&runs, j));
                 sum += ((d - self.fit.target[[i, j]]) / scale).abs().powf(p);
                 pairs += 1;
             }
@@ -623,12 +628,33 @@ impl<'a> Solver<'a> {
 
     fn set(&mut self, i: usize, point: SurfacePoint) {
         self.points[i] = point;
-        self.q[i] = match self.rule {
+        let q = match self.rule {
             Interpolation::ThreePoint => {
                 quadratic(self.model.edge_sq(point.triangle), point.barycentric)
             }
             Interpolation::Bilinear => 0.0,
         };
+        self.q[i] = q;
+        let n = self.points.len();
+        let b = point.barycentric;
+        let columns = self
+            .model
+            .corners(point.triangle)
+            .map(|c| self.model.distance_column(c as usize));
+        let values = columns[0].iter().zip(columns[1]).zip(columns[2]);
+        let slots = self.fields.iter_mut().skip(i).step_by(n);
+        match self.rule {
+            Interpolation::ThreePoint => {
+                for (slot, ((&a, &c), &e)) in slots.zip(values) {
+                    *slot = b[0] * a * a + b[1] * c * c + b[2] * e * e - q;
+                }
+            }
+            Interpolation::Bilinear => {
+                for (slot, ((&a, &c), &e)) in slots.zip(values) {
+                    *slot = b[0] * a + b[1] * c + b[2] * e;
+                }
+            }
+        }
     }
 
     fn add(&mut self, i: usize, point: SurfacePoint) {
@@ -636,36 +662,12 @@ impl<'a> Solver<'a> {
         self.active.push(i);
     }
 
-    /// The field of point j (its interpolated distance, squared for three-point) at the
-    /// samples whose distance rows are `rows`, at the corners of `point`'s triangle.
-    #[inline]
-    fn field(&self, rows: &[&[f64]; 3], j: usize) -> [f64; 3] {
-        let pj = self.points[j];
-        let t = self.model.corners(pj.triangle).map(|c| c as usize);
-        let b = pj.barycentric;
-        let q = self.q[j];
-        let mut out = [0.0; 3];
-        match self.rule {
-            Interpolation::ThreePoint => {
-                for (o, r) in out.iter_mut().zip(rows) {
-                    let (a, c, e) = (r[t[0]], r[t[1]], r[t[2]]);
-                    *o = b[0] * a * a + b[1] * c * c + b[2] * e * e - q;
-                }
-            }
-            Interpolation::Bilinear => {
-                for (o, r) in out.iter_mut().zip(rows) {
-                    *o = b[0] * r[t[0]] + b[1] * r[t[1]] + b[2] * r[t[2]];
-                }
-            }
-        }
-        out
-    }
-
-    fn rows(&self, point: SurfacePoint) -> [&'a [f64]; 3] {
-        let model: &'a Model = self.model;
-        model
+    /// Every point's field at the corners of `point`'s triangle: one run of `fields` each.
+    fn runs(&self, point: SurfacePoint) -> [&[f64]; 3] {
+        let n = self.points.len();
+        self.model
             .corners(point.triangle)
-            .map(|c| model.distance_row(c as usize))
+            .map(|c| &self.fields[c as usize * n..][..n])
     }
 
     /// Point i's share of the stress if it were at `point`.
@@ -675,61 +677,41 @@ impl<'a> Solver<'a> {
 
     /// Point i's share of the stress at `point`, without its pair with `skip`.
     fn point_cost_without(&self, i: usize, point: SurfacePoint, skip: usize) -> f64 {
-        let rows = self.rows(point);
+        let runs = self.runs(point);
         let edge_sq = self.model.edge_sq(point.triangle);
         let mut sum = 0.0;
         for &j in &self.active {
             if j != i && j != skip {
                 let d = self
                     .rule
-                    .distance(edge_sq, point.barycentric, self.field(&rows, j));
+                    .distance(edge_sq, point.barycentric, field(&runs, j));
                 sum += self.fit.weight[[i, j]] * self.fit.cost.of(d - self.fit.target[[i, j]]);
             }
         }
         sum
     }
 
-    /// Point i's share of the stress at every sample (infinite at samples in no triangle),
-    /// plus `extra(v)`.
-    fn vertex_costs(&self, i: usize, costs: &mut Vec<f64>, field: &mut Vec<f64>) {
-        let m = self.model.n_vertices();
+    /// Point i's share of the stress at every sample (infinite at samples in no triangle).
+    fn vertex_costs(&self, i: usize, costs: &mut Vec<f64>, pairs: &mut Vec<(usize, f64, f64)>) {
+        let n = self.points.len();
+        pairs.clear();
+        pairs.extend(
+            self.active
+                .iter()
+                .filter(|&&j| j != i)
+                .map(|&j| (j, self.fit.target[[i, j]], self.fit.weight[[i, j]])),
+        );
         costs.clear();
-        costs.extend((0..m).map(|v| {
-            if self.model.is_in_triangle(v) {
-                0.0
-            } else {
-                f64::INFINITY
+        costs.extend(self.fields.chunks_exact(n).enumerate().map(|(v, fields)| {
+            if !self.model.is_in_triangle(v) {
+                return f64::INFINITY;
             }
+            let mut c = 0.0;
+            for &(j, delta, w) in pairs.iter() {
+                c += w * self.fit.cost.of(self.rule.at_vertex(fields[j]) - delta);
+            }
+            c
         }));
-        field.resize(m, 0.0);
-        for &j in &self.active {
-            if j == i {
-                continue;
-            }
-            let pj = self.points[j];
-            let b = pj.barycentric;
-            let rows = self.rows(pj);
-            let q = self.q[j];
-            match self.rule {
-                Interpolation::ThreePoint => {
-                    for (v, f) in field.iter_mut().enumerate() {
-                        let (a, c, e) = (rows[0][v], rows[1][v], rows[2][v]);
-                        *f = (b[0] * a * a + b[1] * c * c + b[2] * e * e - q)
-                            .max(0.0)
-                            .sqrt();
-                    }
-                }
-                Interpolation::Bilinear => {
-                    for (v, f) in field.iter_mut().enumerate() {
-                        *f = b[0] * rows[0][v] + b[1] * rows[1][v] + b[2] * rows[2][v];
-                    }
-                }
-            }
-            let (delta, w) = (self.fit.target[[i, j]], self.fit.weight[[i, j]]);
-            for (c, &d) in costs.iter_mut().zip(field.iter()) {
-                *c += w * self.fit.cost.of(d - delta);
-            }
-        }
     }
 
     /// The stress of the points in play.
@@ -744,7 +726,7 @@ impl<'a> Solver<'a> {
     /// Moves point i to the sample of least stress if that is lower than where it is.
     fn jump(&mut self, i: usize, scratch: &mut Scratch) -> bool {
         let here = self.point_cost(i, self.points[i]);
-        self.vertex_costs(i, &mut scratch.costs, &mut scratch.field);
+        self.vertex_costs(i, &mut scratch.costs, &mut scratch.pairs);
         let mut best = (here * (1.0 - 1e-9), None);
         for (v, &c) in scratch.costs.iter().enumerate() {
             if c < best.0 {
@@ -889,7 +871,7 @@ impl<'a> Solver<'a> {
         let edge_sq = self.model.edge_sq(at.triangle);
         let gram = self.model.gram(at.triangle);
         let b = at.barycentric;
-        let rows = self.rows(at);
+        let runs = self.runs(at);
         let dq = quadratic_gradient(edge_sq, b);
         let q = quadratic(edge_sq, b);
         let Cost { p, scale } = self.fit.cost;
@@ -901,7 +883,7 @@ impl<'a> Solver<'a> {
             if j == i {
                 continue;
             }
-            let f = self.field(&rows, j);
+            let f = field(&runs, j);
             let (d, grad) = match self.rule {
                 Interpolation::ThreePoint => {
                     let d2 = b[0] * f[0] + b[1] * f[1] + b[2] * f[2] - q;
@@ -981,11 +963,18 @@ impl<'a> Solver<'a> {
     }
 }
 
+/// Point j's field at the three corners whose runs of [`Solver::fields`] are `runs`.
+#[inline]
+fn field(runs: &[&[f64]; 3], j: usize) -> [f64; 3] {
+    runs.map(|run| run[j])
+}
+
 /// Buffers reused by the sweeps over all samples.
 #[derive(Default)]
 struct Scratch {
     costs: Vec<f64>,
-    field: Vec<f64>,
+    /// Another point, its probe distance and its weight, for each pair of a point.
+    pairs: Vec<(usize, f64, f64)>,
 }
 
 #[cfg(test)]

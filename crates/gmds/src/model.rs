@@ -33,6 +33,9 @@ pub struct Model {
     positions: Vec<[f64; 3]>,
     triangles: Vec<[u32; 3]>,
     distances: Array2<f64>,
+    /// The distance matrix's transpose where it is not exactly symmetric (within the 1e-9
+    /// that [`Model::new`] accepts): its columns as contiguous rows.
+    transposed: Option<Array2<f64>>,
     /// Per triangle, squared edge lengths `[ℓ01², ℓ12², ℓ20²]` (geodesic, from `distances`).
     edge_sq: Vec<[f64; 3]>,
     /// Per triangle, the triangle across the edge opposite each corner.
@@ -62,6 +65,10 @@ impl Model {
         }
         check_square(distances.view())?;
         let distances = distances.as_standard_layout().into_owned();
+        // The sampling's mean symmetrisation is exact (`(a + b) / 2` either way round), so
+        // only other inputs pay for a second copy.
+        let transposed =
+            (distances != distances.t()).then(|| distances.t().as_standard_layout().into_owned());
         let triangles: Vec<[u32; 3]> = triangles
             .into_iter()
             .filter(|t| t.iter().all(|&v| (v as usize) < n))
@@ -99,6 +106,7 @@ impl Model {
             positions,
             triangles,
             distances,
+            transposed,
             edge_sq,
             neighbours,
             fan_start: counts,
@@ -202,6 +210,14 @@ impl Model {
     /// Row `v` of the distance matrix.
     pub(crate) fn distance_row(&self, v: usize) -> &[f64] {
         self.distances.row(v).to_slice().expect("standard layout")
+    }
+
+    /// Column `v` of the distance matrix (the distances to sample `v`), contiguous.
+    pub(crate) fn distance_column(&self, v: usize) -> &[f64] {
+        match &self.transposed {
+            Some(t) => t.row(v).to_slice().expect("standard layout"),
+            None => self.distance_row(v),
+        }
     }
 
     /// Sample `v` as a point of triangle `t` (one of its fan).
