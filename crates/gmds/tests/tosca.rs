@@ -158,12 +158,12 @@ fn welds_make_a_shape_farther_from_its_own_class() {
         return;
     };
     let data = testdata::data_dir("welds_make_a_shape_farther_from_its_own_class").unwrap();
-    // Poses where parts nearly touch (hands near thighs; the datasets crate's weld tests use
-    // them), each welded by the default search and compared with another pose of its class
-    // before and after.
+    // Poses where parts nearly touch (hands near thighs), each welded by the default search
+    // (both of its welds found) and compared with another pose of its class before and after.
+    // Two are shapes of `PAIRS`; no gorilla there has both welds, so gorilla8 is prepared too.
     let cases = [
         ("victoria0", "victoria1"),
-        ("michael2", "michael1"),
+        ("michael1", "michael0"),
         ("gorilla8", "gorilla5"),
     ];
     let params = params();
@@ -211,6 +211,6 @@ fn welds_make_a_shape_farther_from_its_own_class() {
     );
 }
 
-/// The welded shape's distance to its class grows by at least this factor (measured: victoria0
-/// 1.49 to 8.51, michael2 3.19 to 11.61, gorilla8 1.70 to 6.56: 3.6 to 5.7 times).
+/// The welded shape's distance to its class grows by at least this factor (measured by this
+/// test: victoria0 1.68 to 8.95, michael1 1.66 to 8.49, gorilla8 1.89 to 10.60: 5.1 to 5.6 times).
 const WELD_GROWTH: f64 = 2.0;
