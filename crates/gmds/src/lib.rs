@@ -12,10 +12,10 @@
 //! Measured on TOSCA (`cargo bench -p gmds`): the embeddings' mean correspondence error is
 //! 2.74% of the diameter over 26 pose pairs (docs/benchmarks.md lists each class). Time on one core, in
 //! the bench's currency (one fast-marching field on david0, measured in the same run): a
-//! direction 18.2 fields and a symmetric pair with the cross term 47.8 (medians over the 26
-//! pairs; 0.50 s and 1.31 s at that run's 27.5 ms a field), against targets of 14.8 and 35.5
-//! (0.25 s and 0.6 s at the 16.9 ms of the quiet geodesic table of docs/benchmarks.md): not met yet; the
-//! paper's MATLAB took 30–60 s a pair.
+//! direction 13.0 fields and a symmetric pair with the cross term 37.3 (medians over the 26
+//! pairs; 426 ms and 1.22 s at that run's 32.7 ms a field), against targets of 14.8 and 35.5
+//! (0.25 s and 0.6 s at the 16.9 ms of the quiet geodesic table of docs/benchmarks.md): the
+//! direction's is met, the pair's missed by 5%; the paper's MATLAB took 30–60 s a pair.
 
 mod distance;
 mod embed;
