@@ -575,14 +575,12 @@ struct Solver<'a> {
     points: Vec<SurfacePoint>,
     /// The points that may swap places (the coarsest ones: extremities).
     swappable: Vec<usize>,
-    /// `Q(b_j)` of each point (zero for bilinear interpolation).
-    q: Vec<f64>,
     active: Vec<usize>,
     /// Every point's field at every sample, `fields[v * n + j]` for point j at sample v (its
     /// interpolated distance, squared for three-point), kept current by [`Solver::set`]. A
-    /// point's cost then reads three contiguous runs, one per corner of its triangle, in
-    /// place of nine scattered distances per other point: the same values, so the same
-    /// stresses to the bit.
+    /// point's cost then reads three contiguous runs, one per corner of its triangle, in place
+    /// of nine scattered distances per other point: the same values, so the same stresses to
+    /// the bit.
     fields: Vec<f64>,
 }
 
@@ -600,7 +598,6 @@ impl<'a> Solver<'a> {
                 };
                 n
             ],
-            q: vec![0.0; n],
             swappable: Vec::new(),
             active: Vec::with_capacity(n),
             fields: vec![0.0; model.n_vertices() * n],
@@ -634,7 +631,6 @@ impl<'a> Solver<'a> {
             }
             Interpolation::Bilinear => 0.0,
         };
-        self.q[i] = q;
         let n = self.points.len();
         let b = point.barycentric;
         let columns = self

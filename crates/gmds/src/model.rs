@@ -484,6 +484,28 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn columns_are_columns_whether_or_not_the_matrix_is_exactly_symmetric() {
+        let symmetric = flat(4);
+        let mut d = symmetric.distances().to_owned();
+        // Within the 1e-9 that `new` accepts, as fast marching's raw fields would be.
+        d[[1, 6]] *= 1.0 + 1e-12;
+        let asymmetric = Model::new(
+            symmetric.positions().to_vec(),
+            symmetric.triangles().to_vec(),
+            d,
+        )
+        .unwrap();
+        assert!(symmetric.transposed.is_none() && asymmetric.transposed.is_some());
+        for model in [&symmetric, &asymmetric] {
+            let d = model.distances();
+            for v in 0..model.n_vertices() {
+                let column: Vec<f64> = (0..model.n_vertices()).map(|u| d[[u, v]]).collect();
+                assert_eq!(model.distance_column(v), column.as_slice());
+            }
+        }
+    }
+
+    #[test]
     fn bad_matrices_are_refused() {
         let mesh = mesh::primitives::grid(3);
         let p = mesh.positions().to_vec();
