@@ -217,6 +217,25 @@ fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
     Ok(pending)
 }
 
+/// The largest component of a generated mesh, and the repair summary that says so.
+fn largest_component(m: &mesh::Mesh, name: &str) -> Result<(mesh::Mesh, String)> {
+    let mut soup = mesh::PolygonSoup::new();
+    soup.positions = m.positions().to_vec();
+    for t in m.triangles() {
+        soup.push_face(t);
+    }
+    let options = mesh::RepairOptions {
+        components: mesh::ComponentPolicy::KeepLargest,
+        ..mesh::RepairOptions::none()
+    };
+    let (largest, report) = mesh::build_mesh(
+        soup,
+        &options,
+        &mesh::Location::file(format!("generated {name}")),
+    )?;
+    Ok((largest, report.summary()))
+}
+
 /// Loads, repairs, normalises and welds every shape of the config.
 pub fn build(
     config: &Config,
@@ -266,7 +285,17 @@ pub fn build(
                 }
                 Source::Generated(m) => {
                     let hash = mesh_hash(&m);
-                    (m, "generated".to_string(), hash, "no repairs".to_string())
+                    // A generated mesh needs no repair, but the component policy is the
+                    // config's choice and holds for it as for a file.
+                    let (m, repairs) = match repair.components {
+                        mesh::ComponentPolicy::KeepLargest
+                            if m.connected_components().len() > 1 =>
+                        {
+                            largest_component(&m, &p.name)?
+                        }
+                        _ => (m, "no repairs".to_string()),
+                    };
+                    (m, "generated".to_string(), hash, repairs)
                 }
             };
             let raw = if p.scale == 1.0 {
@@ -439,4 +468,54 @@ fn decode_shortening(bytes: &[u8]) -> Option<datasets::GeodesicShortening> {
         max,
         newly_connected,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn generated(components: &str) -> Vec<Shape> {
+        let text = format!(
+            "name = \"c\"\n[dataset]\nkind = \"generated\"\nn_poses = 2\ngrid_step = 0.08\n[preprocess]\ncomponents = \"{components}\"\n[[methods]]\nkind = \"d2\"\n"
+        );
+        let config: Config = toml::from_str(&text).unwrap();
+        let dir =
+            std::env::temp_dir().join(format!("tisim-dataset-{components}-{}", std::process::id()));
+        let cache = Cache::new(dir.clone());
+        let shapes = build(&config, None, &cache, &Progress::new(true)).unwrap();
+        let _ = std::fs::remove_dir_all(dir);
+        shapes
+    }
+
+    #[test]
+    fn the_component_policy_holds_for_generated_shapes() {
+        // At this step a quadruped's surface extraction leaves a speck beside it.
+        let all = generated("keep-all");
+        let several: Vec<&Shape> = all.iter().filter(|s| s.n_components > 1).collect();
+        assert!(
+            !several.is_empty(),
+            "no generated shape of several components"
+        );
+        let largest = generated("keep-largest");
+        for (kept, whole) in largest.iter().zip(&all) {
+            assert_eq!(kept.n_components, 1, "{}", kept.name);
+            assert_eq!(kept.mesh.connected_components().len(), 1, "{}", kept.name);
+            assert_eq!(
+                kept.input_hash, whole.input_hash,
+                "{}: the same input",
+                kept.name
+            );
+            if whole.n_components > 1 {
+                assert!(kept.mesh.n_vertices() < whole.mesh.n_vertices());
+                assert!(
+                    kept.repairs.contains("component"),
+                    "{}: {}",
+                    kept.name,
+                    kept.repairs
+                );
+            } else {
+                assert_eq!(kept.hash, whole.hash, "{}: untouched", kept.name);
+            }
+        }
+    }
 }

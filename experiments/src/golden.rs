@@ -105,6 +105,7 @@ fn every_method_keeps_its_records_under_its_cache_key() {
         cache: &cache,
         out: &dir,
         progress: &progress,
+        work: methods::Work::Whole,
     };
     let (outcomes, _) = methods::run_all(&plan, &context);
     let n = shapes.len();

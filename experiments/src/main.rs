@@ -4,6 +4,8 @@
 //!   compute every method's distance matrix, and write results, MDS maps and ROC curves.
 //! - `tisim pareto CONFIG --pairs PROBE:MODEL,... [--label L]`: the joint distance's Pareto frontiers of
 //!   named pairs, with the deformed probe at every λ (meshes and pictures).
+//! - `tisim run CONFIG --shard K/N`, `tisim merge CONFIG --tasks N`, `tisim status CONFIG`: the
+//!   same run split over processes or cluster nodes, merged into the same results.
 //! - `tisim inspect FILE...`: what the mesh layer reads from each file.
 //! - `tisim weld IN OUT`: write a welded variant and its report.
 
@@ -22,6 +24,7 @@ mod pareto;
 mod plots;
 mod progress;
 mod run;
+mod shard;
 mod store;
 
 use std::path::{Path, PathBuf};
@@ -53,12 +56,53 @@ enum Command {
         /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
         #[arg(long)]
         data_dir: Option<PathBuf>,
-        /// Worker threads (default: all cores).
+        /// Worker threads (default: $SLURM_CPUS_PER_TASK under Slurm, else all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Compute only shard K of N (1 to N) of every method's pairs, leaving its records in
+        /// the cache for `tisim merge` (or a plain run); writes no results.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// With --shard: only describe the shapes this shard owns (a first stage, so that
+        /// each shape is described once).
+        #[arg(long, requires = "shard")]
+        describe_only: bool,
+        /// No progress bars.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Write the results of a run split into N shards from their records; fails, naming the
+    /// shards, if any pair is missing (where a plain `run` would compute it).
+    Merge {
+        /// The TOML config the shards ran.
+        config: PathBuf,
+        /// How many shards the run was split into.
+        #[arg(long)]
+        tasks: usize,
+        /// Folder for results and the cache (the shards' --results).
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
+        #[arg(long)]
+        data_dir: Option<PathBuf>,
+        /// Worker threads (default: $SLURM_CPUS_PER_TASK under Slurm, else all cores).
         #[arg(long)]
         threads: Option<usize>,
         /// No progress bars.
         #[arg(long, short)]
         quiet: bool,
+    },
+    /// How far a config's run is, from the cache alone: pairs done per method, and which
+    /// shards finished, failed or have not started.
+    Status {
+        /// The TOML config.
+        config: PathBuf,
+        /// Folder for results and the cache.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
+        #[arg(long)]
+        data_dir: Option<PathBuf>,
     },
     /// Pareto frontiers of named pairs by a joint method of the config, with the deformed probe
     /// at every λ: RESULTS/NAME/pareto/ (frontier.csv, frontier.png, morph pictures, OFF meshes).
@@ -142,19 +186,50 @@ fn real_main() -> Result<ExitCode> {
             results,
             data_dir,
             threads,
+            shard,
+            describe_only,
             quiet,
         } => {
-            if let Some(threads) = threads {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build_global()
-                    .context("cannot set up worker threads")?;
+            set_threads(threads)?;
+            let options = run_options(results, data_dir, quiet);
+            if let Some(shard) = shard {
+                let shard: shard::Shard = shard.parse()?;
+                println!(
+                    "{}",
+                    run::run_shard(&config, &options, shard, describe_only)?
+                );
+                return Ok(ExitCode::SUCCESS);
             }
-            let out = run::run(&config, &run_options(results, data_dir, quiet))?;
-            println!("results in {}", out.display());
-            println!(
+            print_results(&run::run(&config, &options)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Merge {
+            config,
+            tasks,
+            results,
+            data_dir,
+            threads,
+            quiet,
+        } => {
+            if tasks == 0 {
+                anyhow::bail!("--tasks 0: a run is split into at least one shard");
+            }
+            set_threads(threads)?;
+            let options = run::RunOptions {
+                merge_of: Some(tasks),
+                ..run_options(results, data_dir, quiet)
+            };
+            print_results(&run::run(&config, &options)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Status {
+            config,
+            results,
+            data_dir,
+        } => {
+            print!(
                 "{}",
-                std::fs::read_to_string(out.join("summary.md")).unwrap_or_default()
+                run::status(&config, &run_options(results, data_dir, true))?
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -221,7 +296,43 @@ fn run_options(results: PathBuf, data_dir: Option<PathBuf>, quiet: bool) -> run:
         results_root: results,
         data_dir: data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from)),
         quiet,
+        merge_of: None,
     }
+}
+
+/// Sizes the worker pool: `threads`, else the CPUs Slurm gave the task, else every core.
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    let threads = match threads {
+        Some(0) => anyhow::bail!("--threads 0: at least one worker thread is needed"),
+        Some(n) => Some(n),
+        None => match std::env::var("SLURM_CPUS_PER_TASK") {
+            Ok(text) => Some(
+                text.trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .with_context(|| {
+                        format!("SLURM_CPUS_PER_TASK={text}: not a positive whole number")
+                    })?,
+            ),
+            Err(_) => None,
+        },
+    };
+    if let Some(threads) = threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .context("cannot set up worker threads")?;
+    }
+    Ok(())
+}
+
+fn print_results(out: &Path) {
+    println!("results in {}", out.display());
+    println!(
+        "{}",
+        std::fs::read_to_string(out.join("summary.md")).unwrap_or_default()
+    );
 }
 
 fn inspect(files: &[PathBuf]) -> ExitCode {

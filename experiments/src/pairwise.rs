@@ -19,6 +19,7 @@ use rayon::prelude::*;
 
 use crate::codec::{Decoder, Encoder};
 use crate::progress::Stage;
+use crate::shard::Shard;
 use crate::store::sha256_hex;
 
 /// What one comparison of two shapes keeps: its distance, whether its solver converged, and
@@ -90,12 +91,58 @@ pub struct PairRecords<R> {
     records: Vec<Option<R>>,
 }
 
+/// The pairs a call of [`pairwise`] covers: of `n` shapes, `(i, j)` with `i < j` for a
+/// symmetric method, in canonical order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Pairs {
+    /// The number of shapes.
+    pub n: usize,
+    /// Whether the method is symmetric (one record per unordered pair).
+    pub symmetric: bool,
+    /// The pairs, in canonical order.
+    pub list: Vec<(usize, usize)>,
+}
+
+impl Pairs {
+    /// Every pair a method computes.
+    pub fn all(n: usize, symmetric: bool) -> Self {
+        let list = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| if symmetric { i < j } else { i != j })
+            .collect();
+        Self { n, symmetric, list }
+    }
+
+    /// The pairs shard `shard` owns (every pair without one).
+    pub fn of_shard(n: usize, symmetric: bool, shard: Option<Shard>) -> Self {
+        let mut pairs = Self::all(n, symmetric);
+        if let Some(shard) = shard {
+            pairs.list.retain(|&(i, j)| shard.owns_pair(n, i, j));
+        }
+        pairs
+    }
+}
+
 impl<R: Record> PairRecords<R> {
     /// The pairs a method computes, in their canonical order.
     pub fn pairs(n: usize, symmetric: bool) -> Vec<(usize, usize)> {
-        (0..n)
-            .flat_map(|i| (0..n).map(move |j| (i, j)))
-            .filter(|&(i, j)| if symmetric { i < j } else { i != j })
+        Pairs::all(n, symmetric).list
+    }
+
+    /// No records yet.
+    pub fn empty(n: usize, symmetric: bool) -> Self {
+        Self {
+            n,
+            symmetric,
+            records: vec![None; n * n],
+        }
+    }
+
+    /// The records of `pairs` that are here, with their pairs (for a shard's entry).
+    pub fn of(&self, pairs: &[(usize, usize)]) -> Vec<((usize, usize), R)> {
+        pairs
+            .iter()
+            .filter_map(|&(i, j)| Some(((i, j), self.stored(i, j)?.clone())))
             .collect()
     }
 
@@ -121,8 +168,9 @@ impl<R: Record> PairRecords<R> {
         self.records.get(i * self.n + j)?.as_ref()
     }
 
-    /// The records of several runs on the same shapes, combined pair by pair (`None` when
-    /// there are none or they cover different shape sets).
+    /// The records of several runs on the same shapes, combined pair by pair where every run
+    /// has that pair (a shard's runs have only its own), `None` when there are none or they
+    /// cover different shape sets.
     pub fn merged(parts: &[&PairRecords<R>], merge: impl Fn(&[&R]) -> R) -> Option<Self> {
         let first = parts.first()?;
         if parts
@@ -133,11 +181,13 @@ impl<R: Record> PairRecords<R> {
         }
         let mut records = vec![None; first.n * first.n];
         for (i, j) in Self::pairs(first.n, first.symmetric) {
-            let of_pair = parts
+            if let Some(of_pair) = parts
                 .iter()
                 .map(|p| p.stored(i, j))
-                .collect::<Option<Vec<&R>>>()?;
-            records[i * first.n + j] = Some(merge(&of_pair));
+                .collect::<Option<Vec<&R>>>()
+            {
+                records[i * first.n + j] = Some(merge(&of_pair));
+            }
         }
         Some(Self {
             n: first.n,
@@ -205,38 +255,44 @@ pub struct PairRun<R> {
     pub resumed: usize,
     /// Pairs computed by this call.
     pub computed: usize,
-    /// Pairs given as known (from runs of other shape sets) and not in the checkpoint.
-    pub known: usize,
+    /// Pairs given as known (from runs of other shape sets, or shards) and not in the
+    /// checkpoint, taken from `known`.
+    pub known: Vec<(usize, usize)>,
 }
 
-/// Computes `compare(i, j)` for every pair ([`PairRecords::pairs`]) not in `known`, resuming
-/// from and appending to `checkpoint`. The caller deletes the checkpoint once the result is safe.
+/// Computes `compare(i, j)` for every pair of `pairs` not in `known`, resuming from and
+/// appending to `checkpoint`. The caller deletes the checkpoint once the result is safe. The
+/// records hold `pairs` only.
 pub fn pairwise<R: Record>(
-    n: usize,
-    symmetric: bool,
+    pairs: &Pairs,
     checkpoint: &Path,
     run_key: &str,
     known: HashMap<(usize, usize), R>,
     stage: &Stage,
     compare: impl Fn(usize, usize) -> Result<R> + Sync,
 ) -> Result<PairRun<R>> {
-    let pairs = PairRecords::<R>::pairs(n, symmetric);
-    let header = format!("# tisim checkpoint v2 {run_key}\n");
+    let Pairs {
+        n,
+        symmetric,
+        list: ref pairs,
+    } = *pairs;
+    let header = checkpoint_header(run_key);
     let (mut done, sound_end) = read_checkpoint::<R>(checkpoint, &header, n);
     let resumed = done.len();
-    let mut n_known = 0;
+    let mut taken = Vec::new();
     for (pair, record) in known {
         if pairs.binary_search(&pair).is_ok() && !done.contains_key(&pair) {
             done.insert(pair, record);
-            n_known += 1;
+            taken.push(pair);
         }
     }
+    taken.sort_unstable();
     let todo: Vec<(usize, usize)> = pairs
         .iter()
         .copied()
         .filter(|p| !done.contains_key(p))
         .collect();
-    stage.set_length(pairs.len() as u64, (resumed + n_known) as u64);
+    stage.set_length(pairs.len() as u64, (resumed + taken.len()) as u64);
 
     if let Some(parent) = checkpoint.parent() {
         std::fs::create_dir_all(parent)
@@ -291,8 +347,20 @@ pub fn pairwise<R: Record>(
         },
         resumed,
         computed: todo.len(),
-        known: n_known,
+        known: taken,
     })
+}
+
+fn checkpoint_header(run_key: &str) -> String {
+    format!("# tisim checkpoint v2 {run_key}\n")
+}
+
+/// How many sound records the checkpoint at `path` of the run `run_key` holds (none for a
+/// missing file or another run's).
+pub fn checkpointed<R: Record>(path: &Path, run_key: &str, n: usize) -> usize {
+    read_checkpoint::<R>(path, &checkpoint_header(run_key), n)
+        .0
+        .len()
 }
 
 fn checkpoint_line<R: Record>(i: usize, j: usize, record: &R) -> String {
@@ -380,8 +448,7 @@ mod tests {
         let n = 40;
         let stage = Stage::Hidden;
         let expected = pairwise(
-            n,
-            false,
+            &Pairs::all(n, false),
             &dir.join("full.pairs"),
             "key",
             HashMap::new(),
@@ -394,8 +461,7 @@ mod tests {
         // The first run fails part-way: some batches are already checkpointed.
         let calls = AtomicUsize::new(0);
         let failing = pairwise(
-            n,
-            false,
+            &Pairs::all(n, false),
             &checkpoint,
             "key",
             HashMap::new(),
@@ -418,8 +484,7 @@ mod tests {
         std::fs::write(&checkpoint, format!("{whole}{torn}")).unwrap();
         let recomputed = AtomicUsize::new(0);
         let resumed = pairwise(
-            n,
-            false,
+            &Pairs::all(n, false),
             &checkpoint,
             "key",
             HashMap::new(),
@@ -450,8 +515,7 @@ mod tests {
 
         // A checkpoint of another run (different key) is ignored.
         let again = pairwise(
-            n,
-            false,
+            &Pairs::all(n, false),
             &checkpoint,
             "other key",
             HashMap::new(),
@@ -467,8 +531,7 @@ mod tests {
     fn symmetric_runs_read_both_ways_and_round_trip() {
         let dir = temp("sym");
         let run = pairwise(
-            5,
-            true,
+            &Pairs::all(5, true),
             &dir.join("s.pairs"),
             "k",
             HashMap::new(),
@@ -525,8 +588,7 @@ mod tests {
     fn a_symmetric_record_asked_for_the_other_way_comes_turned_round() {
         let dir = temp("turned");
         let run = pairwise(
-            4,
-            true,
+            &Pairs::all(4, true),
             &dir.join("t.pairs"),
             "t",
             HashMap::new(),
@@ -548,8 +610,7 @@ mod tests {
         }
         // Directed records are read as computed.
         let directed = pairwise(
-            3,
-            false,
+            &Pairs::all(3, false),
             &dir.join("d.pairs"),
             "d",
             HashMap::new(),
@@ -578,8 +639,7 @@ mod tests {
         .collect();
         let calls = AtomicUsize::new(0);
         let run = pairwise(
-            4,
-            false,
+            &Pairs::all(4, false),
             &dir.join("k.pairs"),
             "k",
             known,
@@ -591,7 +651,11 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(run.known, 2, "the diagonal pair is not a pair");
+        assert_eq!(
+            run.known,
+            [(0, 2), (3, 1)],
+            "the diagonal pair is not a pair"
+        );
         assert_eq!(run.computed, 10);
         assert_eq!(calls.load(Ordering::SeqCst), 10);
         assert_eq!(run.records.get(3, 1).as_deref(), Some(&value(3, 1)));

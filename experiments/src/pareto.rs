@@ -101,6 +101,7 @@ pub fn pareto(
         cache: &cache,
         out: &out,
         progress: &progress,
+        work: methods::Work::Whole,
     };
     let (outcomes, inputs) = methods::run_all(&needs_plan, &context);
     for (m, outcome) in needs_plan.methods.iter().zip(outcomes) {

@@ -8,11 +8,12 @@ use serde_json::json;
 
 use crate::config::Config;
 use crate::dataset::{self, Shape};
-use crate::methods::{self, Computed, Configured, PairCounts, RunContext};
+use crate::methods::{self, Computed, Configured, PairCounts, Plan, RunContext, Work};
 use crate::outputs::{matrix_csv, npy_bytes, write_text};
 use crate::plots;
 use crate::progress::Progress;
-use crate::store::{Cache, write_atomic};
+use crate::shard::{self, Shard, ShardState};
+use crate::store::{Cache, sha256_hex, write_atomic};
 
 /// Options of a run beyond the config.
 #[derive(Debug, Clone)]
@@ -23,6 +24,9 @@ pub struct RunOptions {
     pub data_dir: Option<PathBuf>,
     /// Hide progress bars.
     pub quiet: bool,
+    /// The merge of a run split into this many shards: every pair must be in the cache
+    /// (`tisim merge`).
+    pub merge_of: Option<usize>,
 }
 
 /// One method's outcome.
@@ -56,14 +60,8 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     let mut stages: Vec<(String, f64)> = Vec::new();
 
     let started = Instant::now();
-    let shapes = dataset::build(&config, data_dir.as_deref(), &cache, &progress)?;
+    let shapes = shapes(&config, data_dir.as_deref(), &cache, &progress)?;
     stages.push(("dataset".into(), started.elapsed().as_secs_f64()));
-    if shapes.len() < 2 {
-        bail!(
-            "the data set has {} shape(s); at least two are needed",
-            shapes.len()
-        );
-    }
     write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
     if shapes.iter().any(|s| s.welded) {
         write_text(&out.join("welds.csv"), &welds_csv(&shapes))?;
@@ -77,6 +75,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         cache: &cache,
         out: &out,
         progress: &progress,
+        work: options.merge_of.map_or(Work::Whole, Work::Merge),
     };
     let (outcomes, _) = methods::run_all(&plan, &context);
     let mut results = Vec::new();
@@ -183,8 +182,16 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     )?;
     if !failures.is_empty() {
         let names: Vec<&str> = failures.iter().map(|(n, _)| n.as_str()).collect();
+        let rerun = match options.merge_of {
+            Some(count) => format!(
+                "; rerun the shards that have not finished (see `tisim status {}`) with `tisim run {} --shard K/{count}`, then merge again",
+                config_path.display(),
+                config_path.display()
+            ),
+            None => String::new(),
+        };
         bail!(
-            "{} of {} methods failed ({}); the others' results are in {}",
+            "{} of {} methods failed ({}); the others' results are in {}{rerun}",
             failures.len(),
             config.methods.len(),
             names.join(", "),
@@ -192,6 +199,173 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         );
     }
     Ok(out)
+}
+
+/// The data set of a run: at least two shapes.
+fn shapes(
+    config: &Config,
+    data_dir: Option<&Path>,
+    cache: &Cache,
+    progress: &Progress,
+) -> Result<Vec<Shape>> {
+    let shapes = dataset::build(config, data_dir, cache, progress)?;
+    if shapes.len() < 2 {
+        bail!(
+            "the data set has {} shape(s); at least two are needed",
+            shapes.len()
+        );
+    }
+    Ok(shapes)
+}
+
+/// What identifies a config's work for its shards' markers: the resolved config.
+fn plan_key(plan: &Plan, config: &Config) -> Result<String> {
+    Ok(sha256_hex(
+        toml::to_string(&plan.resolved(config))?.as_bytes(),
+    ))
+}
+
+/// `tisim run CONFIG --shard K/N`: the pairs shard K of N owns, of every method in dependency
+/// order (with `describe_only`, the descriptions of the shapes it owns), left in the cache for
+/// the merge. Returns what it did, one line a method.
+pub fn run_shard(
+    config_path: &Path,
+    options: &RunOptions,
+    shard: Shard,
+    describe_only: bool,
+) -> Result<String> {
+    let config = Config::load(config_path)?;
+    let plan = methods::build(&config.methods, config.seed)?;
+    let data_dir = resolve_data_dir(&config, options)?;
+    let cache = Cache::new(options.results_root.join("cache"));
+    let plan_key = plan_key(&plan, &config)?;
+    shard::mark_started(&cache, &plan_key, shard)?;
+    let outcome = (|| {
+        let progress = Progress::new(options.quiet);
+        let shapes = shapes(&config, data_dir.as_deref(), &cache, &progress)?;
+        let context = RunContext {
+            shapes: &shapes,
+            cache: &cache,
+            out: &options.results_root.join(&config.name),
+            progress: &progress,
+            work: if describe_only {
+                Work::Describe(shard)
+            } else {
+                Work::Shard(shard)
+            },
+        };
+        let (outcomes, _) = methods::run_all(&plan, &context);
+        let mut lines = Vec::new();
+        let mut failures = Vec::new();
+        let mut owned = 0;
+        for (method, outcome) in plan.methods.iter().zip(outcomes) {
+            match outcome {
+                Ok(computed) if describe_only => lines.push(format!(
+                    "{}: described its shapes in {:.1} s",
+                    method.name(),
+                    computed.describe_seconds
+                )),
+                Ok(computed) => {
+                    let p = computed.pairs;
+                    owned += p.total;
+                    lines.push(format!(
+                        "{}: {} pairs of this shard ({} computed, {} from its checkpoint, {} already in the cache) in {:.1} s",
+                        method.name(),
+                        p.total,
+                        p.computed,
+                        p.resumed,
+                        p.from_cache + p.from_other_sets + p.from_shards,
+                        computed.describe_seconds + computed.compare_seconds
+                    ));
+                }
+                Err(e) => failures.push(format!("method {} failed: {e:#}", method.name())),
+            }
+        }
+        if !failures.is_empty() {
+            bail!("{}", failures.join("; "));
+        }
+        if !describe_only && owned == 0 {
+            lines.push(format!(
+                "shard {shard} owns no pairs: {} shapes make fewer pairs than there are shards; nothing to do",
+                shapes.len()
+            ));
+        }
+        Ok(lines.join("\n"))
+    })();
+    let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
+    shard::mark_finished(&cache, &plan_key, shard, error.as_deref())?;
+    outcome.with_context(|| format!("shard {shard}"))
+}
+
+/// `tisim status CONFIG`: per method, how many pairs the cache holds, and what became of each
+/// shard of every split of the config that ran here, from the cache alone.
+pub fn status(config_path: &Path, options: &RunOptions) -> Result<String> {
+    let config = Config::load(config_path)?;
+    let plan = methods::build(&config.methods, config.seed)?;
+    let data_dir = resolve_data_dir(&config, options)?;
+    let cache = Cache::new(options.results_root.join("cache"));
+    let progress = Progress::new(true);
+    let shapes = shapes(&config, data_dir.as_deref(), &cache, &progress)?;
+    let context = RunContext {
+        shapes: &shapes,
+        cache: &cache,
+        out: &options.results_root.join(&config.name),
+        progress: &progress,
+        work: Work::Status,
+    };
+    let (outcomes, _) = methods::run_all(&plan, &context);
+    let mut text = format!("{}: {} shapes\n", config.name, shapes.len());
+    for (method, outcome) in plan.methods.iter().zip(outcomes) {
+        let line = match outcome {
+            Ok(computed) => {
+                let p = computed.pairs;
+                if p.from_cache == p.total {
+                    format!("{} of {} pairs: done", p.total, p.total)
+                } else {
+                    format!(
+                        "{} of {} pairs in finished shards' records, {} in running or killed shards' checkpoints, {} from runs of other shape sets",
+                        p.from_shards, p.total, p.resumed, p.from_other_sets
+                    )
+                }
+            }
+            Err(e) => format!("unknown ({e:#})"),
+        };
+        text.push_str(&format!("  {}: {line}\n", method.name()));
+    }
+    let splits = shard::states(&cache, &plan_key(&plan, &config)?);
+    if splits.is_empty() {
+        text.push_str("no shards of this config have run here\n");
+    }
+    for (count, states) in splits {
+        let named = |wanted: fn(&ShardState) -> bool| -> Vec<String> {
+            states
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| wanted(s))
+                .map(|(k, _)| (k + 1).to_string())
+                .collect()
+        };
+        let list = |v: Vec<String>| {
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.join(", ")
+            }
+        };
+        text.push_str(&format!(
+            "split into {count} shards: finished {}; failed {}; started, not finished (running or killed) {}; not started {}\n",
+            list(named(|s| *s == ShardState::Done)),
+            list(named(|s| matches!(s, ShardState::Failed(_)))),
+            list(named(|s| *s == ShardState::Started)),
+            list(named(|s| *s == ShardState::NotStarted)),
+        ));
+        for (k, state) in states.iter().enumerate() {
+            if let ShardState::Failed(error) = state {
+                text.push_str(&format!("  shard {}/{count} failed: {error}\n", k + 1));
+            }
+        }
+    }
+    Ok(text)
 }
 
 pub(crate) fn resolve_data_dir(config: &Config, options: &RunOptions) -> Result<Option<PathBuf>> {

@@ -123,6 +123,43 @@ impl Cache {
         write_atomic(&self.path(kind, key), &bytes)
     }
 
+    /// The cache's folder.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// The keys of the entries of `kind` (none if there are none), sorted. Temporary files of
+    /// writes under way are not entries.
+    pub fn keys(&self, kind: &str) -> Vec<String> {
+        let mut keys: Vec<String> = std::fs::read_dir(self.root.join(kind))
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|entry| {
+                let name = entry.file_name().into_string().ok()?;
+                (!name.starts_with('.'))
+                    .then(|| name.strip_suffix(".bin").map(String::from))
+                    .flatten()
+            })
+            .collect();
+        keys.sort_unstable();
+        keys
+    }
+
+    /// The files in the cache's folder `folder` whose names start with `prefix` (for files
+    /// that are not entries, such as checkpoints).
+    pub fn keys_of_files(&self, folder: &str, prefix: &str) -> Vec<PathBuf> {
+        let mut paths: Vec<PathBuf> = std::fs::read_dir(self.root.join(folder))
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|entry| entry.file_name().to_string_lossy().starts_with(prefix))
+            .map(|entry| entry.path())
+            .collect();
+        paths.sort();
+        paths
+    }
+
     /// The damaged entries met so far (each recomputed), as messages.
     pub fn damaged(&self) -> Vec<String> {
         self.damaged.lock().expect("not poisoned").clone()

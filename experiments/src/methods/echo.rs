@@ -128,6 +128,7 @@ plots = false
             results_root: dir.join("out"),
             data_dir: None,
             quiet: true,
+            merge_of: None,
         };
         (path, options)
     }

@@ -25,7 +25,8 @@ pub(crate) use icp::IcpRecord;
 pub(crate) use joint::JointRecord;
 
 use std::any::Any;
-use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -40,8 +41,9 @@ use crate::codec::{Decoder, Encoder};
 use crate::config::{Config, MethodConfig};
 use crate::dataset::Shape;
 use crate::pair_library;
-use crate::pairwise::{PairRecords, Record, pairwise};
+use crate::pairwise::{self, PairRecords, Pairs, Record, pairwise};
 use crate::progress::Progress;
+use crate::shard::{self, Shard};
 use crate::store::{Cache, sha256_hex};
 
 /// A method as its module implements it: typed descriptions and records.
@@ -154,6 +156,23 @@ impl Inputs {
     }
 }
 
+/// What a run does with each method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Work {
+    /// Everything: describe every shape and compute every pair not in the cache.
+    Whole,
+    /// Describe the shapes a shard owns, nothing else (a sharded run's first stage).
+    Describe(Shard),
+    /// Compute the pairs a shard owns (describing every shape not in the cache) and keep them
+    /// as that shard's records.
+    Shard(Shard),
+    /// As [`Work::Whole`], but a pair missing from the cache is an error that names the shards
+    /// of this count that should have computed it (the merge of a sharded run).
+    Merge(usize),
+    /// Only count what the cache holds (`tisim status`).
+    Status,
+}
+
 /// Where a method runs.
 pub struct RunContext<'a> {
     /// The shapes, in matrix order.
@@ -164,6 +183,8 @@ pub struct RunContext<'a> {
     pub out: &'a Path,
     /// The progress display.
     pub progress: &'a Progress,
+    /// What to do.
+    pub work: Work,
 }
 
 /// How a method's pairs were obtained.
@@ -179,6 +200,8 @@ pub struct PairCounts {
     pub from_cache: usize,
     /// Taken from finished runs of other shape sets that share the pair (`pair_library`).
     pub from_other_sets: usize,
+    /// Taken from the records of finished shards of this run (`tisim run --shard`).
+    pub from_shards: usize,
 }
 
 /// A method's finished work.
@@ -211,6 +234,7 @@ impl PairCounts {
             resumed: self.resumed + other.resumed,
             from_cache: self.from_cache + other.from_cache,
             from_other_sets: self.from_other_sets + other.from_other_sets,
+            from_shards: self.from_shards + other.from_shards,
         }
     }
 }
@@ -330,18 +354,28 @@ impl<M: Method> Configured for M {
     }
 }
 
-/// The description of every shape, from the cache where it is there.
+/// The description of every shape (in the describe stage of a shard, of its shapes), from the
+/// cache where it is there.
 pub(crate) fn describe_all<M: Method>(
     method: &M,
     context: &RunContext,
 ) -> Result<Vec<M::Description>> {
+    let shapes: Vec<&Shape> = match context.work {
+        Work::Describe(shard) => context
+            .shapes
+            .iter()
+            .enumerate()
+            .filter(|&(s, _)| shard.owns_shape(s))
+            .map(|(_, shape)| shape)
+            .collect(),
+        _ => context.shapes.iter().collect(),
+    };
     let stage = context.progress.stage(
         &format!("{} describe", method.name()),
         "describing each shape (read back from the cache where it is there)",
-        context.shapes.len(),
+        shapes.len(),
     );
-    let descriptions = context
-        .shapes
+    let descriptions = shapes
         .par_iter()
         .map(|shape| {
             let key = sha256_hex(format!("{}|{}", shape.hash, method.describe_key()).as_bytes());
@@ -374,7 +408,10 @@ pub(crate) fn describe_all<M: Method>(
 fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Result<Computed> {
     let name = method.name();
     let started = Instant::now();
-    let descriptions = describe_all(method, context)?;
+    let descriptions = match context.work {
+        Work::Status => Vec::new(),
+        _ => describe_all(method, context)?,
+    };
     let describe_seconds = started.elapsed().as_secs_f64();
 
     let started = Instant::now();
@@ -398,79 +435,141 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     }
     let run_key = sha256_hex(key.as_bytes());
     let hashes: Vec<String> = shapes.iter().map(|s| s.hash.clone()).collect();
-    let total = PairRecords::<M::Record>::pairs(n, symmetric).len();
-    let cached = context.cache.get("pairs", &run_key, |bytes| {
-        PairRecords::<M::Record>::decode(bytes, n, symmetric)
-    });
-    let (records, pairs) = match cached {
-        Some(records) => (
-            records,
-            PairCounts {
-                total,
-                from_cache: total,
-                ..PairCounts::default()
-            },
-        ),
-        None => {
-            let known = pair_library::recall::<M::Record>(
-                context.cache,
-                &pair_identity,
-                &run_key,
-                &hashes,
-                symmetric,
-            );
-            let checkpoint = context.out.join("partial").join(format!("{name}.pairs"));
-            let what = if symmetric {
-                "comparing each pair of shapes once (the distance is symmetric)"
-            } else {
-                "comparing each ordered pair of shapes (probe, model)"
-            };
-            let stage = context
-                .progress
-                .stage(&format!("{name} compare"), what, total);
-            let run = pairwise(
-                n,
-                symmetric,
-                &checkpoint,
-                &run_key,
-                known,
-                &stage,
-                |i, j| {
-                    no_panic(|| method.compare(&descriptions[i], &descriptions[j], (i, j), inputs))
-                        .with_context(|| {
-                            format!("{name}: {} against {}", shapes[i].name, shapes[j].name)
-                        })
-                },
-            )?;
-            context
-                .cache
-                .put("pairs", &run_key, &run.records.encode())?;
-            let _ = std::fs::remove_file(&checkpoint);
-            let _ = std::fs::remove_dir(context.out.join("partial"));
-            (
-                run.records,
-                PairCounts {
-                    total,
-                    computed: run.computed,
-                    resumed: run.resumed,
-                    from_other_sets: run.known,
-                    from_cache: 0,
-                },
-            )
-        }
-    };
-    // Also for entries read back, so that entries written before the library are indexed.
-    pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
-    Ok(Computed {
+    let all = Pairs::all(n, symmetric);
+    let total = all.list.len();
+    let finish = |records: PairRecords<M::Record>, pairs: PairCounts| Computed {
         directed: records.directed_matrix_by(|r| method.distance(r)),
         non_converged: records.non_converged(),
         records: Arc::new(records),
-        run_key,
-        pair_identity,
+        run_key: run_key.clone(),
+        pair_identity: pair_identity.clone(),
         describe_seconds,
         compare_seconds: started.elapsed().as_secs_f64(),
         pairs,
-    })
+    };
+    if let Work::Describe(_) = context.work {
+        return Ok(finish(
+            PairRecords::empty(n, symmetric),
+            PairCounts::default(),
+        ));
+    }
+    let cached = context.cache.get("pairs", &run_key, |bytes| {
+        PairRecords::<M::Record>::decode(bytes, n, symmetric)
+    });
+    if let Some(records) = cached {
+        let counts = PairCounts {
+            total,
+            from_cache: total,
+            ..PairCounts::default()
+        };
+        // Also for entries read back, so that entries written before the library are indexed.
+        pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
+        return Ok(finish(records, counts));
+    }
+    let shard = match context.work {
+        Work::Shard(shard) => Some(shard),
+        _ => None,
+    };
+    let pairs = Pairs::of_shard(n, symmetric, shard);
+    let mut known = pair_library::recall::<M::Record>(
+        context.cache,
+        &pair_identity,
+        &run_key,
+        &hashes,
+        symmetric,
+    );
+    let n_library = known.len();
+    let mut of_shards = HashSet::new();
+    for (_, records) in shard::finished_records::<M::Record>(context.cache, &run_key, n, symmetric)
+    {
+        for (pair, record) in records {
+            if let Entry::Vacant(entry) = known.entry(pair) {
+                entry.insert(record);
+                of_shards.insert(pair);
+            }
+        }
+    }
+    match context.work {
+        Work::Status => {
+            let checkpointed = context
+                .cache
+                .keys_of_files("checkpoints", &format!("{run_key}-"))
+                .iter()
+                .map(|path| pairwise::checkpointed::<M::Record>(path, &run_key, n))
+                .sum();
+            let counts = PairCounts {
+                total,
+                from_other_sets: n_library,
+                from_shards: of_shards.len(),
+                resumed: checkpointed,
+                ..PairCounts::default()
+            };
+            return Ok(finish(PairRecords::empty(n, symmetric), counts));
+        }
+        Work::Merge(count) => {
+            let mut unfinished: Vec<usize> = pairs
+                .list
+                .iter()
+                .filter(|pair| !known.contains_key(pair))
+                .map(|&(i, j)| Shard::owner(count, n, i, j).index)
+                .collect();
+            unfinished.sort_unstable();
+            unfinished.dedup();
+            if !unfinished.is_empty() {
+                let missing = total - pairs.list.iter().filter(|p| known.contains_key(p)).count();
+                bail!(
+                    "{name}: {missing} of {total} pairs are in no finished shard's records; shards {} of {count} have not finished it",
+                    unfinished
+                        .iter()
+                        .map(usize::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+        }
+        _ => {}
+    }
+    let checkpoint = match shard {
+        Some(shard) => shard::checkpoint(context.cache, &run_key, shard),
+        None => context.out.join("partial").join(format!("{name}.pairs")),
+    };
+    let what = if symmetric {
+        "comparing each pair of shapes once (the distance is symmetric)"
+    } else {
+        "comparing each ordered pair of shapes (probe, model)"
+    };
+    let stage = context
+        .progress
+        .stage(&format!("{name} compare"), what, pairs.list.len());
+    let run = pairwise(&pairs, &checkpoint, &run_key, known, &stage, |i, j| {
+        no_panic(|| method.compare(&descriptions[i], &descriptions[j], (i, j), inputs))
+            .with_context(|| format!("{name}: {} against {}", shapes[i].name, shapes[j].name))
+    })?;
+    match shard {
+        Some(shard) => context.cache.put(
+            "shard-pairs",
+            &shard::records_key(&run_key, shard),
+            &shard::encode_records(n, symmetric, &run.records.of(&pairs.list)),
+        )?,
+        None => {
+            context
+                .cache
+                .put("pairs", &run_key, &run.records.encode())?;
+            pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
+        }
+    }
+    let _ = std::fs::remove_file(&checkpoint);
+    let _ = std::fs::remove_dir(context.out.join("partial"));
+    let from_shards = run.known.iter().filter(|p| of_shards.contains(p)).count();
+    let counts = PairCounts {
+        total: pairs.list.len(),
+        computed: run.computed,
+        resumed: run.resumed,
+        from_other_sets: run.known.len() - from_shards,
+        from_shards,
+        from_cache: 0,
+    };
+    Ok(finish(run.records, counts))
 }
 
 /// `work()`, with a panic inside it (a bug in tisim or a library it uses, on rayon's workers

@@ -1,0 +1,265 @@
+//! A run split into shards (`tisim run --shard K/N`), run as processes at the same time, one of
+//! them killed part-way and rerun, then merged: the distance files are byte for byte those of
+//! the run on one machine.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{distance_files, manifest};
+
+/// Every kind of method on the generated world: two starts of the joint distance read ICP's
+/// and GMDS's records of the same pair. ICP comes first, and from many starts, so that a shard
+/// can be killed in the middle of its pairs (its checkpoint is written every 16 pairs).
+const EVERY_KIND: &str = r#"
+name = "every-kind"
+seed = 3
+[dataset]
+kind = "generated"
+n_poses = 2
+grid_step = 0.08
+[preprocess]
+scale = "unit-area"
+components = "keep-largest"
+[welding]
+max_gap = 0.1
+[[methods]]
+kind = "icp"
+n_samples = 300
+extra_rotations = 12
+[[methods]]
+kind = "d2"
+n_samples = 256
+n_pairs = 5000
+[[methods]]
+kind = "shape-dna"
+n_eigenvalues = 6
+[[methods]]
+kind = "gmds"
+n_samples = 60
+n_probe = 15
+[[methods]]
+kind = "joint"
+n_samples = 60
+n_probe = 15
+lambdas = [0.1, 1.0, 10.0]
+init = ["icp", "gmds"]
+[output]
+plots = false
+"#;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tisim-shards-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn tisim(dir: &Path, args: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_tisim"));
+    command
+        .args(args)
+        .current_dir(dir)
+        .env_remove("TISIM_DATA_DIR")
+        .env_remove("SLURM_CPUS_PER_TASK")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    command
+}
+
+fn output(dir: &Path, args: &[&str]) -> Output {
+    tisim(dir, args).output().unwrap()
+}
+
+fn run_ok(dir: &Path, args: &[&str]) -> String {
+    let out = output(dir, args);
+    assert!(
+        out.status.success(),
+        "tisim {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn shard_args(k: usize, n: usize) -> Vec<String> {
+    [
+        "run",
+        "c.toml",
+        "--results",
+        "sharded",
+        "-q",
+        "--threads",
+        "1",
+        "--shard",
+        &format!("{k}/{n}"),
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+fn spawn(dir: &Path, args: &[String]) -> Child {
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    tisim(dir, &args).spawn().unwrap()
+}
+
+fn wait_ok(child: Child, what: &str) -> String {
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Records in the checkpoints of shard `tag` (`2of3`), over every method.
+fn checkpointed(cache: &Path, tag: &str) -> usize {
+    std::fs::read_dir(cache.join("checkpoints"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .ends_with(&format!("-{tag}.pairs"))
+        })
+        .map(|e| {
+            std::fs::read_to_string(e.path())
+                .map(|t| t.lines().count().saturating_sub(1))
+                .unwrap_or(0)
+        })
+        .sum()
+}
+
+#[test]
+fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
+    let dir = temp_dir("three");
+    std::fs::write(dir.join("c.toml"), EVERY_KIND).unwrap();
+    run_ok(&dir, &["run", "c.toml", "--results", "whole", "-q"]);
+    let whole = distance_files(&dir.join("whole/every-kind"));
+    assert_eq!(
+        whole.len(),
+        14,
+        "five methods, two of them directed, as csv and npy"
+    );
+
+    // The describe stage: each shape described by one shard.
+    let describing: Vec<Child> = (1..=3)
+        .map(|k| {
+            let mut args = shard_args(k, 3);
+            args.push("--describe-only".into());
+            spawn(&dir, &args)
+        })
+        .collect();
+    for (k, child) in describing.into_iter().enumerate() {
+        let said = wait_ok(child, &format!("describe stage of shard {}", k + 1));
+        assert!(said.contains("described its shapes"), "{said}");
+    }
+
+    // The pairs: three shards at once, the second killed once its checkpoint holds ICP records
+    // (its first method: 60 pairs, checkpointed 16 at a time).
+    let cache = dir.join("sharded/cache");
+    let first = spawn(&dir, &shard_args(1, 3));
+    let mut second = spawn(&dir, &shard_args(2, 3));
+    let third = spawn(&dir, &shard_args(3, 3));
+    let deadline = Instant::now() + Duration::from_secs(600);
+    let killed = loop {
+        if second.try_wait().unwrap().is_some() {
+            break false;
+        }
+        if checkpointed(&cache, "2of3") > 0 {
+            second.kill().unwrap();
+            second.wait().unwrap();
+            break true;
+        }
+        assert!(Instant::now() < deadline, "shard 2 made no progress");
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    assert!(killed, "shard 2 finished before it could be killed");
+    let said = wait_ok(first, "shard 1");
+    assert!(said.contains("joint: "), "{said}");
+    wait_ok(third, "shard 3");
+
+    // What the cache says now, and a merge that refuses to write a partial result.
+    let status = run_ok(&dir, &["status", "c.toml", "--results", "sharded"]);
+    assert!(
+        status.contains("split into 3 shards: finished 1, 3; failed none; started, not finished (running or killed) 2; not started none"),
+        "{status}"
+    );
+    let merge = [
+        "merge",
+        "c.toml",
+        "--tasks",
+        "3",
+        "--results",
+        "sharded",
+        "-q",
+    ];
+    let refused = output(&dir, &merge);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        stderr.contains("shards 2 of 3 have not finished it") && stderr.contains("--shard K/3"),
+        "{stderr}"
+    );
+
+    // Shard 2 again: it resumes from its checkpoints.
+    let again = run_ok(
+        &dir,
+        &shard_args(2, 3)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(again.contains("from its checkpoint"), "{again}");
+    let icp = again.lines().find(|l| l.starts_with("icp: ")).unwrap();
+    let resumed: usize = icp
+        .split(" computed, ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next()?.parse().ok())
+        .unwrap();
+    assert!(resumed >= 16, "shard 2 resumed no ICP pair: {again}");
+    let status = run_ok(&dir, &["status", "c.toml", "--results", "sharded"]);
+    assert!(status.contains("finished 1, 2, 3;"), "{status}");
+
+    run_ok(&dir, &merge);
+    let merged = dir.join("sharded/every-kind");
+    assert_eq!(distance_files(&merged), whole, "byte for byte");
+    for method in manifest(&merged)["methods"].as_array().unwrap() {
+        let pairs = &method["pairs"];
+        assert_eq!(pairs["computed"], 0, "the merge computed pairs: {method}");
+        assert_eq!(pairs["from_shards"], pairs["total"], "{method}");
+    }
+}
+
+#[test]
+fn shard_specs_are_checked_and_an_empty_shard_says_so() {
+    let dir = temp_dir("specs");
+    std::fs::write(dir.join("c.toml"), EVERY_KIND).unwrap();
+    for bad in ["0/4", "5/4", "a/b", "3"] {
+        let out = output(&dir, &["run", "c.toml", "--shard", bad, "-q"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{bad} accepted");
+        assert!(stderr.contains(&format!("--shard {bad}:")), "{stderr}");
+    }
+    // 14 shapes make 91 pairs: shard 150 of 200 owns none.
+    let said = run_ok(
+        &dir,
+        &[
+            "run",
+            "c.toml",
+            "--results",
+            "r",
+            "-q",
+            "--shard",
+            "150/200",
+        ],
+    );
+    assert!(said.contains("shard 150/200 owns no pairs"), "{said}");
+    assert!(
+        !dir.join("r/every-kind").exists(),
+        "a shard writes no results"
+    );
+}
