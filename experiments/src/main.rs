@@ -5,7 +5,8 @@
 //! - `tisim pareto CONFIG --pairs PROBE:MODEL,... [--label L]`: the joint distance's Pareto frontiers of
 //!   named pairs, with the deformed probe at every λ (meshes and pictures).
 //! - `tisim run CONFIG --shard K/N`, `tisim merge CONFIG --tasks N`, `tisim status CONFIG`: the
-//!   same run split over processes or cluster nodes, merged into the same results.
+//!   same run split over processes or cluster nodes, merged into the same results;
+//!   `tisim slurm CONFIG --tasks N [--submit]`: that split as Slurm array jobs.
 //! - `tisim inspect FILE...`: what the mesh layer reads from each file.
 //! - `tisim weld IN OUT`: write a welded variant and its report.
 
@@ -25,6 +26,7 @@ mod plots;
 mod progress;
 mod run;
 mod shard;
+mod slurm;
 mod store;
 
 use std::path::{Path, PathBuf};
@@ -91,6 +93,40 @@ enum Command {
         /// No progress bars.
         #[arg(long, short)]
         quiet: bool,
+    },
+    /// Write (and with --submit, submit) Slurm batch scripts that run CONFIG as N shards: a
+    /// describe array, a pairs array after it and a merge job after that, in
+    /// RESULTS/NAME/slurm/.
+    Slurm {
+        /// The TOML config.
+        config: PathBuf,
+        /// Shards: tasks of each array stage.
+        #[arg(long)]
+        tasks: usize,
+        /// Folder for results and the cache, on a file system every node sees.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
+        #[arg(long)]
+        data_dir: Option<PathBuf>,
+        /// Partition (default: the cluster's).
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit of each task.
+        #[arg(long, default_value = "12:00:00")]
+        time: String,
+        /// CPUs of each task (its worker threads).
+        #[arg(long, default_value_t = 2)]
+        cpus_per_task: usize,
+        /// Memory of each task.
+        #[arg(long, default_value = "4G")]
+        mem: String,
+        /// The cluster's MaxArraySize (default: read from `scontrol show config`).
+        #[arg(long)]
+        max_array_size: Option<usize>,
+        /// Submit the jobs with sbatch, printing their ids.
+        #[arg(long)]
+        submit: bool,
     },
     /// How far a config's run is, from the cache alone: pairs done per method, and which
     /// shards finished, failed or have not started.
@@ -220,6 +256,33 @@ fn real_main() -> Result<ExitCode> {
                 ..run_options(results, data_dir, quiet)
             };
             print_results(&run::run(&config, &options)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Slurm {
+            config,
+            tasks,
+            results,
+            data_dir,
+            partition,
+            time,
+            cpus_per_task,
+            mem,
+            max_array_size,
+            submit,
+        } => {
+            let options = slurm::SlurmOptions {
+                tasks,
+                partition,
+                time,
+                cpus_per_task,
+                mem,
+                max_array_size,
+                submit,
+            };
+            print!(
+                "{}",
+                slurm::slurm(&config, &run_options(results, data_dir, true), &options)?
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Status {

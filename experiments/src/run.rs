@@ -80,6 +80,8 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     let (outcomes, _) = methods::run_all(&plan, &context);
     let mut results = Vec::new();
     let mut failures: Vec<(String, String)> = Vec::new();
+    // The merge of a sharded run: the shards that have not finished their pairs.
+    let mut unfinished: Vec<usize> = Vec::new();
     for (method, outcome) in plan.methods.iter().zip(outcomes) {
         match outcome.and_then(|computed| {
             finish_method(
@@ -96,6 +98,9 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
                 results.push(result);
             }
             Err(e) => {
+                if let Some(u) = e.downcast_ref::<shard::Unfinished>() {
+                    unfinished.extend(&u.shards);
+                }
                 let reason = format!("{e:#}");
                 eprintln!("method {} failed: {reason}", method.name());
                 failures.push((method.name().to_string(), reason));
@@ -182,13 +187,16 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     )?;
     if !failures.is_empty() {
         let names: Vec<&str> = failures.iter().map(|(n, _)| n.as_str()).collect();
+        unfinished.sort_unstable();
+        unfinished.dedup();
         let rerun = match options.merge_of {
-            Some(count) => format!(
-                "; rerun the shards that have not finished (see `tisim status {}`) with `tisim run {} --shard K/{count}`, then merge again",
+            Some(count) if !unfinished.is_empty() => format!(
+                "; shards {} of {count} have not finished: rerun each with `tisim run {} --results {} --shard K/{count}` (under Slurm, `tisim slurm` wrote the array's script, and `sbatch --array=INDICES` reruns only those), then merge again",
+                shard::list(&unfinished),
                 config_path.display(),
-                config_path.display()
+                options.results_root.display()
             ),
-            None => String::new(),
+            _ => String::new(),
         };
         bail!(
             "{} of {} methods failed ({}); the others' results are in {}{rerun}",
@@ -290,7 +298,12 @@ pub fn run_shard(
                 shapes.len()
             ));
         }
-        Ok(lines.join("\n"))
+        let stage = if describe_only { "describe stage" } else { "pairs" };
+        Ok(format!(
+            "shard {shard} of {} ({stage}):\n  {}",
+            config.name,
+            lines.join("\n  ")
+        ))
     })();
     let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
     shard::mark_finished(&cache, &plan_key, shard, error.as_deref())?;

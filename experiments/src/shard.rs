@@ -179,6 +179,46 @@ pub fn finished_records<R: Record>(
         .collect()
 }
 
+/// A merge that found pairs no finished shard computed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unfinished {
+    /// The method.
+    pub method: String,
+    /// Pairs missing, of `total`.
+    pub missing: usize,
+    /// The method's pairs.
+    pub total: usize,
+    /// The shard count of the split.
+    pub count: usize,
+    /// The shards (1 to `count`) that own the missing pairs.
+    pub shards: Vec<usize>,
+}
+
+impl fmt::Display for Unfinished {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: {} of {} pairs are in no finished shard's records; shards {} of {} have not finished it",
+            self.method,
+            self.missing,
+            self.total,
+            list(&self.shards),
+            self.count
+        )
+    }
+}
+
+impl std::error::Error for Unfinished {}
+
+/// `1, 4, 5`.
+pub fn list(shards: &[usize]) -> String {
+    shards
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// What became of one shard of a plan.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ShardState {

@@ -516,15 +516,15 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
             unfinished.sort_unstable();
             unfinished.dedup();
             if !unfinished.is_empty() {
-                let missing = total - pairs.list.iter().filter(|p| known.contains_key(p)).count();
-                bail!(
-                    "{name}: {missing} of {total} pairs are in no finished shard's records; shards {} of {count} have not finished it",
-                    unfinished
-                        .iter()
-                        .map(usize::to_string)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                );
+                let missing = pairs.list.iter().filter(|p| !known.contains_key(p)).count();
+                return Err(shard::Unfinished {
+                    method: name.to_string(),
+                    missing,
+                    total,
+                    count,
+                    shards: unfinished,
+                }
+                .into());
             }
         }
         _ => {}
