@@ -298,7 +298,11 @@ pub fn run_shard(
                 shapes.len()
             ));
         }
-        let stage = if describe_only { "describe stage" } else { "pairs" };
+        let stage = if describe_only {
+            "describe stage"
+        } else {
+            "pairs"
+        };
         Ok(format!(
             "shard {shard} of {} ({stage}):\n  {}",
             config.name,

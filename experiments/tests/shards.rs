@@ -214,7 +214,10 @@ fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
             .collect::<Vec<_>>(),
     );
     assert!(again.contains("from its checkpoint"), "{again}");
-    let icp = again.lines().find(|l| l.trim_start().starts_with("icp: ")).unwrap();
+    let icp = again
+        .lines()
+        .find(|l| l.trim_start().starts_with("icp: "))
+        .unwrap();
     let resumed: usize = icp
         .split(" computed, ")
         .nth(1)
