@@ -52,12 +52,8 @@ enum Command {
     Run {
         /// The TOML config (see configs/).
         config: PathBuf,
-        /// Folder for results and the cache.
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
-        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
-        #[arg(long)]
-        data_dir: Option<PathBuf>,
+        #[command(flatten)]
+        folders: Folders,
         /// Worker threads (default: $SLURM_CPUS_PER_TASK under Slurm, else all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -81,12 +77,8 @@ enum Command {
         /// How many shards the run was split into.
         #[arg(long)]
         tasks: usize,
-        /// Folder for results and the cache (the shards' --results).
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
-        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
-        #[arg(long)]
-        data_dir: Option<PathBuf>,
+        #[command(flatten)]
+        folders: Folders,
         /// Worker threads (default: $SLURM_CPUS_PER_TASK under Slurm, else all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -103,12 +95,8 @@ enum Command {
         /// Shards: tasks of each array stage.
         #[arg(long)]
         tasks: usize,
-        /// Folder for results and the cache, on a file system every node sees.
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
-        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
-        #[arg(long)]
-        data_dir: Option<PathBuf>,
+        #[command(flatten)]
+        folders: Folders,
         /// Partition (default: the cluster's).
         #[arg(long)]
         partition: Option<String>,
@@ -133,12 +121,8 @@ enum Command {
     Status {
         /// The TOML config.
         config: PathBuf,
-        /// Folder for results and the cache.
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
-        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
-        #[arg(long)]
-        data_dir: Option<PathBuf>,
+        #[command(flatten)]
+        folders: Folders,
     },
     /// Pareto frontiers of named pairs by a joint method of the config, with the deformed probe
     /// at every λ: RESULTS/NAME/pareto/ (frontier.csv, frontier.png, morph pictures, OFF meshes).
@@ -158,12 +142,8 @@ enum Command {
         /// Only the frontiers (frontier.csv, frontier.png, pareto.md): no morph pictures or meshes.
         #[arg(long)]
         no_morphs: bool,
-        /// Folder for results and the cache.
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
-        /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
-        #[arg(long)]
-        data_dir: Option<PathBuf>,
+        #[command(flatten)]
+        folders: Folders,
         /// No progress bars.
         #[arg(long, short)]
         quiet: bool,
@@ -219,15 +199,14 @@ fn real_main() -> Result<ExitCode> {
     match Cli::parse().command {
         Command::Run {
             config,
-            results,
-            data_dir,
+            folders,
             threads,
             shard,
             describe_only,
             quiet,
         } => {
             set_threads(threads)?;
-            let options = run_options(results, data_dir, quiet);
+            let options = run_options(folders, quiet);
             if let Some(shard) = shard {
                 let shard: shard::Shard = shard.parse()?;
                 println!(
@@ -242,8 +221,7 @@ fn real_main() -> Result<ExitCode> {
         Command::Merge {
             config,
             tasks,
-            results,
-            data_dir,
+            folders,
             threads,
             quiet,
         } => {
@@ -253,7 +231,7 @@ fn real_main() -> Result<ExitCode> {
             set_threads(threads)?;
             let options = run::RunOptions {
                 merge_of: Some(tasks),
-                ..run_options(results, data_dir, quiet)
+                ..run_options(folders, quiet)
             };
             print_results(&run::run(&config, &options)?);
             Ok(ExitCode::SUCCESS)
@@ -261,8 +239,7 @@ fn real_main() -> Result<ExitCode> {
         Command::Slurm {
             config,
             tasks,
-            results,
-            data_dir,
+            folders,
             partition,
             time,
             cpus_per_task,
@@ -281,19 +258,12 @@ fn real_main() -> Result<ExitCode> {
             };
             print!(
                 "{}",
-                slurm::slurm(&config, &run_options(results, data_dir, true), &options)?
+                slurm::slurm(&config, &run_options(folders, true), &options)?
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Status {
-            config,
-            results,
-            data_dir,
-        } => {
-            print!(
-                "{}",
-                run::status(&config, &run_options(results, data_dir, true))?
-            );
+        Command::Status { config, folders } => {
+            print!("{}", run::status(&config, &run_options(folders, true))?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Pareto {
@@ -302,11 +272,10 @@ fn real_main() -> Result<ExitCode> {
             method,
             label,
             no_morphs,
-            results,
-            data_dir,
+            folders,
             quiet,
         } => {
-            let options = run_options(results, data_dir, quiet);
+            let options = run_options(folders, quiet);
             let out = pareto::pareto(
                 &config,
                 &options,
@@ -353,11 +322,25 @@ fn real_main() -> Result<ExitCode> {
     }
 }
 
-/// The options of `run` and `pareto`: the data directory from the flag, else the environment.
-fn run_options(results: PathBuf, data_dir: Option<PathBuf>, quiet: bool) -> run::RunOptions {
+/// Where a command keeps its results and finds its data.
+#[derive(clap::Args)]
+struct Folders {
+    /// Folder for results and the cache (for shards, one that every node sees).
+    #[arg(long, default_value = "results")]
+    results: PathBuf,
+    /// Folder holding the shape data (tosca/, sumner/); default $TISIM_DATA_DIR.
+    #[arg(long)]
+    data_dir: Option<PathBuf>,
+}
+
+/// The options of a command that runs a config: the data directory from the flag, else the
+/// environment.
+fn run_options(folders: Folders, quiet: bool) -> run::RunOptions {
     run::RunOptions {
-        results_root: results,
-        data_dir: data_dir.or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from)),
+        results_root: folders.results,
+        data_dir: folders
+            .data_dir
+            .or_else(|| std::env::var_os("TISIM_DATA_DIR").map(PathBuf::from)),
         quiet,
         merge_of: None,
     }

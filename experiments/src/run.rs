@@ -43,14 +43,36 @@ struct MethodResult {
     compare_key: String,
 }
 
-/// Runs an experiment; returns the results folder.
-pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
+/// A config ready for a command: its methods built (every key checked) before any work, its
+/// data directory found, and the cache.
+struct Loaded {
+    config: Config,
+    plan: Plan,
+    data_dir: Option<PathBuf>,
+    cache: Cache,
+}
+
+fn load(config_path: &Path, options: &RunOptions) -> Result<Loaded> {
     let config = Config::load(config_path)?;
-    // The methods are made (their keys checked) before any work.
     let plan = methods::build(&config.methods, config.seed)?;
     let data_dir = resolve_data_dir(&config, options)?;
+    Ok(Loaded {
+        config,
+        plan,
+        data_dir,
+        cache: Cache::new(options.results_root.join("cache")),
+    })
+}
+
+/// Runs an experiment; returns the results folder.
+pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
+    let Loaded {
+        config,
+        plan,
+        data_dir,
+        cache,
+    } = load(config_path, options)?;
     let out = options.results_root.join(&config.name);
-    let cache = Cache::new(options.results_root.join("cache"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_text(
         &out.join("config.toml"),
@@ -242,10 +264,12 @@ pub fn run_shard(
     shard: Shard,
     describe_only: bool,
 ) -> Result<String> {
-    let config = Config::load(config_path)?;
-    let plan = methods::build(&config.methods, config.seed)?;
-    let data_dir = resolve_data_dir(&config, options)?;
-    let cache = Cache::new(options.results_root.join("cache"));
+    let Loaded {
+        config,
+        plan,
+        data_dir,
+        cache,
+    } = load(config_path, options)?;
     let plan_key = plan_key(&plan, &config)?;
     shard::mark_started(&cache, &plan_key, shard)?;
     let outcome = (|| {
@@ -317,10 +341,12 @@ pub fn run_shard(
 /// `tisim status CONFIG`: per method, how many pairs the cache holds, and what became of each
 /// shard of every split of the config that ran here, from the cache alone.
 pub fn status(config_path: &Path, options: &RunOptions) -> Result<String> {
-    let config = Config::load(config_path)?;
-    let plan = methods::build(&config.methods, config.seed)?;
-    let data_dir = resolve_data_dir(&config, options)?;
-    let cache = Cache::new(options.results_root.join("cache"));
+    let Loaded {
+        config,
+        plan,
+        data_dir,
+        cache,
+    } = load(config_path, options)?;
     let progress = Progress::new(true);
     let shapes = shapes(&config, data_dir.as_deref(), &cache, &progress)?;
     let context = RunContext {

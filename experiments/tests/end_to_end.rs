@@ -7,17 +7,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-use common::{distance_files, manifest};
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tisim-e2e-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{distance_files, manifest, temp_dir};
 
 const TINY: &str = r#"
 name = "tiny"
@@ -119,7 +112,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 
 #[test]
 fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
-    let dir = temp_dir("tiny");
+    let dir = temp_dir("e2e", "tiny");
     std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
     // Without -q and with standard error piped (no terminal), progress comes as lines.
     let output = tisim(&["run", "tiny.toml", "--results", "out"], &dir);
@@ -363,7 +356,7 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
 
 #[test]
 fn cold_runs_on_one_and_two_threads_write_identical_distances() {
-    let dir = temp_dir("cold");
+    let dir = temp_dir("e2e", "cold");
     std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
     let mut runs = Vec::new();
     for threads in ["1", "2"] {
@@ -409,7 +402,7 @@ fn cold_runs_on_one_and_two_threads_write_identical_distances() {
 }
 
 fn run_err(config: &str) -> String {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("e2e", "bad");
     std::fs::write(dir.join("bad.toml"), config).unwrap();
     let output = tisim(&["run", "bad.toml", "--results", "out", "-q"], &dir);
     assert!(!output.status.success());
@@ -539,7 +532,7 @@ fn config_errors_name_the_key() {
 /// `[output] matrices` chooses the matrix files; the summary is written either way.
 #[test]
 fn matrices_are_written_in_the_formats_asked_for() {
-    let dir = temp_dir("matrices");
+    let dir = temp_dir("e2e", "matrices");
     let tetrahedron =
         "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
     for name in ["tet0.off", "tet1.off", "cone0.off", "cone1.off"] {
@@ -582,7 +575,7 @@ fn matrices_are_written_in_the_formats_asked_for() {
 /// factor, and unit area makes the two meshes one.
 #[test]
 fn a_source_scale_multiplies_before_the_normalisation() {
-    let dir = temp_dir("source-scale");
+    let dir = temp_dir("e2e", "source-scale");
     std::fs::create_dir_all(dir.join("a")).unwrap();
     std::fs::create_dir_all(dir.join("b")).unwrap();
     let tetrahedron =
@@ -637,7 +630,7 @@ fn a_source_scale_multiplies_before_the_normalisation() {
 
 #[test]
 fn inspect_reports_meshes_and_errors() {
-    let dir = temp_dir("inspect");
+    let dir = temp_dir("e2e", "inspect");
     std::fs::write(
         dir.join("ok.off"),
         "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
@@ -666,7 +659,7 @@ fn weld_writes_a_mesh_and_its_report() {
     let Some(path) = testdata::tosca("weld_writes_a_mesh_and_its_report", "cat2") else {
         return;
     };
-    let dir = temp_dir("weld");
+    let dir = temp_dir("e2e", "weld");
     let out = dir.join("cat2-welded.off");
     let output = tisim(
         &["weld", path.to_str().unwrap(), out.to_str().unwrap()],
@@ -688,7 +681,7 @@ fn weld_writes_a_mesh_and_its_report() {
 
 #[test]
 fn a_failing_method_is_reported_and_the_others_are_written() {
-    let dir = temp_dir("failing");
+    let dir = temp_dir("e2e", "failing");
     let config = r#"
 name = "failing"
 [dataset]
@@ -737,7 +730,7 @@ method_plots = false
 
 #[test]
 fn pareto_writes_the_frontiers_and_morphs_of_named_pairs() {
-    let dir = temp_dir("pareto");
+    let dir = temp_dir("e2e", "pareto");
     std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
     let output = tisim(
         &[

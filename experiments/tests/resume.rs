@@ -8,23 +8,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{distance_files, manifest};
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tisim-resume-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{distance_files, manifest, temp_dir, tisim_command};
 
 fn tisim(dir: &Path, args: &[&str]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_tisim"));
-    command
-        .args(args)
-        .current_dir(dir)
-        .env_remove("TISIM_DATA_DIR")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+    let mut command = tisim_command(dir, args);
+    command.stdout(Stdio::null());
     command
 }
 
@@ -79,7 +67,7 @@ fn kill_when(dir: &Path, checkpoint: &Path, records: usize) -> bool {
 
 #[test]
 fn a_run_killed_twice_resumes_to_the_same_files() {
-    let dir = temp_dir("kill");
+    let dir = temp_dir("resume", "kill");
     std::fs::write(dir.join("slow.toml"), SLOW).unwrap();
     run_ok(&dir, &["run", "slow.toml", "--results", "whole", "-q"]);
     let whole = dir.join("whole/slow");
@@ -235,7 +223,7 @@ fn csv_rows(path: &Path) -> Vec<Vec<String>> {
 /// computes no pair: every record comes from the larger run, and every matrix is its block.
 #[test]
 fn a_subset_takes_its_pairs_from_a_run_of_more_shapes() {
-    let dir = temp_dir("subset");
+    let dir = temp_dir("resume", "subset");
     write_generated_files(&dir.join("data"));
     std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
     let subset = CACHED
@@ -267,7 +255,7 @@ fn a_subset_takes_its_pairs_from_a_run_of_more_shapes() {
 
 #[test]
 fn every_kind_of_damaged_cache_entry_is_recomputed() {
-    let dir = temp_dir("damage");
+    let dir = temp_dir("resume", "damage");
     write_generated_files(&dir.join("data"));
     std::fs::write(dir.join("cached.toml"), CACHED).unwrap();
     let run = |dir: &Path| run_config(dir, "cached.toml");
@@ -368,7 +356,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
 /// start's sweeps only, and reads the others' from the run that had them.
 #[test]
 fn a_start_added_to_the_joint_method_computes_that_start_only() {
-    let dir = temp_dir("starts");
+    let dir = temp_dir("resume", "starts");
     write_generated_files(&dir.join("data"));
     let both = "init = [\"icp\", \"gmds\"]";
     assert!(CACHED.contains(both));

@@ -4,11 +4,11 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Child, Output};
 use std::time::{Duration, Instant};
 
-use common::{distance_files, manifest};
+use common::{distance_files, manifest, temp_dir, tisim_command};
 
 /// Every kind of method on the generated world: two starts of the joint distance read ICP's
 /// and GMDS's records of the same pair. ICP comes first, and from many starts, so that a shard
@@ -50,27 +50,8 @@ init = ["icp", "gmds"]
 plots = false
 "#;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tisim-shards-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn tisim(dir: &Path, args: &[&str]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_tisim"));
-    command
-        .args(args)
-        .current_dir(dir)
-        .env_remove("TISIM_DATA_DIR")
-        .env_remove("SLURM_CPUS_PER_TASK")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
-    command
-}
-
 fn output(dir: &Path, args: &[&str]) -> Output {
-    tisim(dir, args).output().unwrap()
+    tisim_command(dir, args).output().unwrap()
 }
 
 fn run_ok(dir: &Path, args: &[&str]) -> String {
@@ -101,7 +82,7 @@ fn shard_args(k: usize, n: usize) -> Vec<String> {
 
 fn spawn(dir: &Path, args: &[String]) -> Child {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    tisim(dir, &args).spawn().unwrap()
+    tisim_command(dir, &args).spawn().unwrap()
 }
 
 fn wait_ok(child: Child, what: &str) -> String {
@@ -135,7 +116,7 @@ fn checkpointed(cache: &Path, tag: &str) -> usize {
 
 #[test]
 fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
-    let dir = temp_dir("three");
+    let dir = temp_dir("shards", "three");
     std::fs::write(dir.join("c.toml"), EVERY_KIND).unwrap();
     run_ok(&dir, &["run", "c.toml", "--results", "whole", "-q"]);
     let whole = distance_files(&dir.join("whole/every-kind"));
@@ -239,7 +220,7 @@ fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
 
 #[test]
 fn shard_specs_are_checked_and_an_empty_shard_says_so() {
-    let dir = temp_dir("specs");
+    let dir = temp_dir("shards", "specs");
     std::fs::write(dir.join("c.toml"), EVERY_KIND).unwrap();
     for bad in ["0/4", "5/4", "a/b", "3"] {
         let out = output(&dir, &["run", "c.toml", "--shard", bad, "-q"]);
