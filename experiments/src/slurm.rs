@@ -37,7 +37,8 @@ pub struct SlurmOptions {
     pub submit: bool,
 }
 
-/// The stages, in order: each one's script name and the `tisim` arguments of its tasks.
+/// The stages, in order (each one's script is `STAGE.sbatch`): the describe array, the pairs
+/// array and the merge.
 const STAGES: [&str; 3] = ["describe", "pairs", "merge"];
 
 /// Writes the scripts (and submits them with `submit`); what it did, as text.
@@ -71,33 +72,27 @@ pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Re
     let dir = results.join(&config.name).join("slurm");
     std::fs::create_dir_all(dir.join("logs"))
         .with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut base = vec![
-        "run".to_string(),
+    let mut common = vec![
         config_file.display().to_string(),
-        "--results".into(),
+        "--results".to_string(),
         results.display().to_string(),
         "-q".into(),
     ];
     if let Some(data) = &data_dir {
-        base.extend(["--data-dir".into(), data.display().to_string()]);
+        common.extend(["--data-dir".into(), data.display().to_string()]);
     }
+    // `$K` is the task's shard, which the script computes.
+    let shard = ["--shard".to_string(), format!("\"$K/{}\"", options.tasks)];
     for stage in STAGES {
-        let arguments = match stage {
-            "merge" => {
-                let mut merge = base.clone();
-                merge[0] = "merge".into();
-                merge.extend(["--tasks".into(), options.tasks.to_string()]);
-                merge
-            }
-            _ => {
-                let mut shard = base.clone();
-                shard.extend(["--shard".into(), format!("\"$K/{}\"", options.tasks)]);
-                if stage == "describe" {
-                    shard.push("--describe-only".into());
-                }
-                shard
-            }
+        let (command, extra): (&str, Vec<String>) = match stage {
+            "describe" => ("run", [&shard[..], &["--describe-only".into()]].concat()),
+            "pairs" => ("run", shard.to_vec()),
+            _ => ("merge", vec!["--tasks".into(), options.tasks.to_string()]),
         };
+        let arguments: Vec<String> = std::iter::once(command.to_string())
+            .chain(common.iter().cloned())
+            .chain(extra)
+            .collect();
         let script = batch_script(&config.name, stage, &dir, &tisim, &arguments, options);
         write_atomic(&dir.join(format!("{stage}.sbatch")), script.as_bytes())?;
     }

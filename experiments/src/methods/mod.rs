@@ -435,8 +435,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     }
     let run_key = sha256_hex(key.as_bytes());
     let hashes: Vec<String> = shapes.iter().map(|s| s.hash.clone()).collect();
-    let all = Pairs::all(n, symmetric);
-    let total = all.list.len();
+    let total = Pairs::all(n, symmetric).list.len();
     let finish = |records: PairRecords<M::Record>, pairs: PairCounts| Computed {
         directed: records.directed_matrix_by(|r| method.distance(r)),
         non_converged: records.non_converged(),
@@ -456,21 +455,22 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     let cached = context.cache.get("pairs", &run_key, |bytes| {
         PairRecords::<M::Record>::decode(bytes, n, symmetric)
     });
+    let shard = match context.work {
+        Work::Shard(shard) => Some(shard),
+        _ => None,
+    };
+    let pairs = Pairs::of_shard(n, symmetric, shard);
     if let Some(records) = cached {
+        // A shard counts its own pairs only.
         let counts = PairCounts {
-            total,
-            from_cache: total,
+            total: pairs.list.len(),
+            from_cache: pairs.list.len(),
             ..PairCounts::default()
         };
         // Also for entries read back, so that entries written before the library are indexed.
         pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
         return Ok(finish(records, counts));
     }
-    let shard = match context.work {
-        Work::Shard(shard) => Some(shard),
-        _ => None,
-    };
-    let pairs = Pairs::of_shard(n, symmetric, shard);
     let mut known = pair_library::recall::<M::Record>(
         context.cache,
         &pair_identity,

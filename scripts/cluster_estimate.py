@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""The wall time of scripts/reproduce.sh's runs on a cluster, estimated from measured costs.
+
+    scripts/cluster_estimate.py MANIFEST [CORES ...]
+
+MANIFEST is the manifest.json of a cold run on this machine that computed every pair of its
+ICP, GMDS and joint methods, on rayon's default 2 threads: for example the unsharded run of
+`scripts/shard_overhead.sh configs/shard-overhead-area.toml N WORK`
+(WORK/whole/shard-overhead-area/manifest.json). From it: core-seconds per pair of each kind
+(2 x compare seconds / pairs computed; a joint method's pairs counted per start) and per shape
+of describing (2 x describe seconds / shapes). Each config that reproduce.sh runs is read from
+its committed results folder (results/NAME/config.toml, every default written out, and
+shapes.csv), and costed as pairs x cost per pair, the joint distance scaled by its starts and
+its number of lambdas, plus its shapes' describes once per config; every method is costed at the
+measured run's sampling (the paper's, for that config), whatever its own. D2 and Shape-DNA, whose
+pairs cost microseconds, and the pareto runs (a few pairs) are left out. Pairs that one config
+takes from another (the pair library) are counted again, so the sum is an upper bound; the wall
+time on C cores is the sum over C, which assumes at least C shards of even cost.
+"""
+
+import csv
+import json
+import re
+import sys
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+KINDS = ("icp", "gmds", "joint")
+
+
+def measured_costs(manifest_path):
+    manifest = json.loads(Path(manifest_path).read_text())
+    seconds = {s["stage"]: s["seconds"] for s in manifest["stages_seconds"]}
+    n_shapes = len(manifest["shapes"])
+    # The resolved config beside it has every default written out (the lambdas among them).
+    resolved = tomllib.loads((Path(manifest_path).parent / "config.toml").read_text())
+    entries = {m.get("name", m["kind"]): m for m in resolved["methods"]}
+    costs, describe = {}, {}
+    for method in manifest["methods"]:
+        name = method["name"]
+        kind = entries[name]["kind"]
+        computed = method["pairs"]["computed"]
+        if kind not in KINDS or computed == 0:
+            continue
+        lambdas = len(entries[name].get("lambdas", [1.0]))
+        costs[kind] = (2 * seconds[f"{name} compare"] / computed, lambdas)
+        describe[kind] = 2 * seconds[f"{name} describe"] / n_shapes
+    missing = [k for k in KINDS if k not in costs]
+    if missing:
+        sys.exit(f"{manifest_path}: no computed pairs of {', '.join(missing)} (a cold run is needed)")
+    return costs, describe
+
+
+def reproduced_configs():
+    text = (ROOT / "scripts" / "reproduce.sh").read_text()
+    return re.findall(r"^tisim run (configs/\S+\.toml)", text, re.M)
+
+
+def config_cost(config_path, costs, describe):
+    name = tomllib.loads((ROOT / config_path).read_text())["name"]
+    folder = ROOT / "results" / name
+    resolved = tomllib.loads((folder / "config.toml").read_text())
+    with open(folder / "shapes.csv") as f:
+        n = sum(1 for _ in csv.DictReader(f))
+    core_seconds, kinds = 0.0, set()
+    for method in resolved["methods"]:
+        kind = method["kind"]
+        if kind not in KINDS:
+            continue
+        kinds.add(kind)
+        per_pair, measured_lambdas = costs[kind]
+        if kind == "gmds":
+            pairs = n * (n - 1) // 2
+        elif kind == "icp":
+            pairs = n * (n - 1)
+        else:
+            starts = len(method.get("init", ["identity"]))
+            lambdas = len(method.get("lambdas", [1.0]))
+            pairs = n * (n - 1) * starts
+            per_pair *= lambdas / measured_lambdas
+        core_seconds += pairs * per_pair
+    core_seconds += n * max((describe[k] for k in kinds), default=0.0)
+    return name, n, core_seconds
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    cores = [int(c) for c in sys.argv[2:]] or [64, 256]
+    costs, describe = measured_costs(sys.argv[1])
+    for kind in KINDS:
+        per_pair, lambdas = costs[kind]
+        extra = f" ({lambdas} lambdas, one start)" if kind == "joint" else ""
+        print(f"{kind}: {per_pair:.2f} core-s a pair{extra}, {describe[kind]:.1f} core-s a shape described")
+    total = 0.0
+    for config in reproduced_configs():
+        name, n, core_seconds = config_cost(config, costs, describe)
+        total += core_seconds
+        print(f"{name}: {n} shapes, {core_seconds / 3600:.1f} core-hours")
+    print(f"reproduce.sh: {total / 3600:.1f} core-hours at most (pairs shared between configs counted again)")
+    for c in cores:
+        print(f"  on {c} cores: {total / c / 3600:.2f} h ({total / c / 60:.0f} min)")
+
+
+if __name__ == "__main__":
+    main()
