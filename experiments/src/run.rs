@@ -212,12 +212,30 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         unfinished.sort_unstable();
         unfinished.dedup();
         let rerun = match options.merge_of {
-            Some(count) if !unfinished.is_empty() => format!(
-                "; shards {} of {count} have not finished: rerun each with `tisim run {} --results {} --shard K/{count}` (under Slurm, `tisim slurm` wrote the array's script, and `sbatch --array=INDICES` reruns only those), then merge again",
-                shard::list(&unfinished),
-                config_path.display(),
-                options.results_root.display()
-            ),
+            Some(count) if !unfinished.is_empty() => {
+                let script = out.join("slurm").join("pairs.sbatch");
+                let slurm = if script.exists() {
+                    // Array task k with offset 0 is shard k + 1.
+                    let indices: Vec<usize> = unfinished.iter().map(|k| k - 1).collect();
+                    format!(
+                        " or under Slurm with `sbatch --array={} --export=ALL,TISIM_SHARD_OFFSET=0 {}` (indices from the cluster's MaxArraySize up need the offset instead)",
+                        indices
+                            .iter()
+                            .map(usize::to_string)
+                            .collect::<Vec<_>>()
+                            .join(","),
+                        script.display()
+                    )
+                } else {
+                    String::new()
+                };
+                format!(
+                    "; shards {} of {count} have not finished: rerun each with `tisim run {} --results {} --shard K/{count}`{slurm}, then merge again",
+                    shard::list(&unfinished),
+                    config_path.display(),
+                    options.results_root.display()
+                )
+            }
             _ => String::new(),
         };
         bail!(
