@@ -247,3 +247,93 @@ fn shard_specs_are_checked_and_an_empty_shard_says_so() {
         "a shard writes no results"
     );
 }
+
+/// The scripts `tisim slurm` writes, run by bash as Slurm would run each array task (its
+/// `SLURM_ARRAY_TASK_ID`, and the offset that `submit.sh` exports), merge to the distances of
+/// one run; `submit.sh` splits each stage at the array size.
+#[test]
+fn the_slurm_scripts_run_as_an_array_would() {
+    let dir = temp_dir("shards", "scripts");
+    let config = r#"
+name = "scripts"
+[dataset]
+kind = "generated"
+n_poses = 2
+grid_step = 0.08
+[preprocess]
+components = "keep-largest"
+[[methods]]
+kind = "icp"
+n_samples = 80
+[[methods]]
+kind = "d2"
+n_samples = 256
+n_pairs = 5000
+[output]
+plots = false
+"#;
+    std::fs::write(dir.join("c.toml"), config).unwrap();
+    run_ok(&dir, &["run", "c.toml", "--results", "whole", "-q"]);
+    let said = run_ok(
+        &dir,
+        &[
+            "slurm",
+            "c.toml",
+            "--tasks",
+            "5",
+            "--max-array-size",
+            "2",
+            "--results",
+            "cluster",
+        ],
+    );
+    assert!(said.contains("5 shards in 3 array(s) a stage"), "{said}");
+    let scripts = dir.join("cluster/scripts/slurm");
+    let submit = std::fs::read_to_string(scripts.join("submit.sh")).unwrap();
+    for stage in ["describe", "pairs"] {
+        for (array, offset) in [("0-1", 0), ("0-1", 2), ("0-0", 4)] {
+            let line = format!("--array={array} --export=ALL,TISIM_SHARD_OFFSET={offset} ");
+            assert!(
+                submit
+                    .lines()
+                    .any(|l| l.contains(&line) && l.contains(&format!("{stage}.sbatch"))),
+                "{stage}, {line}: {submit}"
+            );
+        }
+    }
+    assert!(submit.contains("--dependency=afterany$after"), "{submit}");
+
+    let bash = |script: &str, task: Option<(usize, usize)>| {
+        let mut command = std::process::Command::new("bash");
+        command
+            .arg(scripts.join(script))
+            .current_dir(&dir)
+            .env_remove("TISIM_DATA_DIR")
+            .env_remove("SLURM_CPUS_PER_TASK");
+        if let Some((offset, id)) = task {
+            command
+                .env("TISIM_SHARD_OFFSET", offset.to_string())
+                .env("SLURM_ARRAY_TASK_ID", id.to_string());
+        }
+        let out = command.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{script} {task:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    for stage in ["describe.sbatch", "pairs.sbatch"] {
+        for task in [(0, 0), (0, 1), (2, 0), (2, 1), (4, 0)] {
+            bash(stage, Some(task));
+        }
+    }
+    bash("merge.sbatch", None);
+    let merged = dir.join("cluster/scripts");
+    assert_eq!(
+        distance_files(&merged),
+        distance_files(&dir.join("whole/scripts"))
+    );
+    for method in manifest(&merged)["methods"].as_array().unwrap() {
+        assert_eq!(method["pairs"]["computed"], 0, "{method}");
+    }
+}
