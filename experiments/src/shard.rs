@@ -263,12 +263,11 @@ pub fn mark_finished(
 /// The shard counts the plan `plan_key` was split into here, and each shard's state.
 pub fn states(cache: &Cache, plan_key: &str) -> Vec<(usize, Vec<ShardState>)> {
     let dir = markers(cache, plan_key);
-    let mut counts: Vec<usize> = std::fs::read_dir(&dir)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter_map(|entry| {
-            let name = entry.file_name().to_string_lossy().into_owned();
+    let mut counts: Vec<usize> = cache
+        .files(&format!("shards/{plan_key}"), "")
+        .iter()
+        .filter_map(|path| {
+            let name = path.file_name()?.to_str()?;
             Shard::from_tag(name.split('.').next()?).map(|s| s.count)
         })
         .collect();

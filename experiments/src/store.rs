@@ -131,24 +131,20 @@ impl Cache {
     /// The keys of the entries of `kind` (none if there are none), sorted. Temporary files of
     /// writes under way are not entries.
     pub fn keys(&self, kind: &str) -> Vec<String> {
-        let mut keys: Vec<String> = std::fs::read_dir(self.root.join(kind))
-            .into_iter()
-            .flatten()
-            .flatten()
-            .filter_map(|entry| {
-                let name = entry.file_name().into_string().ok()?;
+        self.files(kind, "")
+            .iter()
+            .filter_map(|path| {
+                let name = path.file_name()?.to_str()?;
                 (!name.starts_with('.'))
                     .then(|| name.strip_suffix(".bin").map(String::from))
                     .flatten()
             })
-            .collect();
-        keys.sort_unstable();
-        keys
+            .collect()
     }
 
-    /// The files in the cache's folder `folder` whose names start with `prefix` (for files
-    /// that are not entries, such as checkpoints).
-    pub fn keys_of_files(&self, folder: &str, prefix: &str) -> Vec<PathBuf> {
+    /// The files in the cache's folder `folder` whose names start with `prefix`, sorted (for
+    /// files that are not entries too, such as checkpoints and shard markers).
+    pub fn files(&self, folder: &str, prefix: &str) -> Vec<PathBuf> {
         let mut paths: Vec<PathBuf> = std::fs::read_dir(self.root.join(folder))
             .into_iter()
             .flatten()

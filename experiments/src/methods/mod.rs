@@ -493,7 +493,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         Work::Status => {
             let checkpointed = context
                 .cache
-                .keys_of_files("checkpoints", &format!("{run_key}-"))
+                .files("checkpoints", &format!("{run_key}-"))
                 .iter()
                 .map(|path| pairwise::checkpointed::<M::Record>(path, &run_key, n))
                 .sum();
