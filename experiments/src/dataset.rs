@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::codec::{Decoder, Encoder};
 use crate::config::{
-    ComponentsConfig, Config, DatasetKind, ScaleConfig, WeldingConfig, class_from_stem, glob_match,
+    ComponentsConfig, Config, DatasetKind, PreprocessConfig, ScaleConfig, WeldingConfig,
+    class_from_stem, glob_match,
 };
 use crate::progress::Progress;
 use crate::store::{Cache, mesh_from_bytes, mesh_hash, mesh_to_bytes, sha256_hex};
@@ -236,6 +237,50 @@ fn largest_component(m: &mesh::Mesh, name: &str) -> Result<(mesh::Mesh, String)>
     Ok((largest, report.summary()))
 }
 
+/// A shape from a polygon soup given in memory (`tisim::api`), repaired and scaled as a file of
+/// the data set is (but for a source's own scale factor, which only files have).
+pub fn from_soup(
+    name: &str,
+    soup: mesh::PolygonSoup,
+    preprocess: &PreprocessConfig,
+    at: &mesh::Location,
+) -> Result<Shape> {
+    let (raw, report) = mesh::build_mesh(soup, &repair_options(preprocess), at)?;
+    let (mesh, scale_factor) = raw.normalized(normalization(preprocess));
+    Ok(Shape {
+        name: name.to_string(),
+        class: String::new(),
+        welded: false,
+        hash: mesh_hash(&mesh),
+        n_components: mesh.connected_components().len(),
+        input_hash: mesh_hash(&raw),
+        mesh,
+        source: "memory".to_string(),
+        repairs: report.summary(),
+        scale_factor,
+        welds: None,
+        shortening: None,
+    })
+}
+
+fn repair_options(preprocess: &PreprocessConfig) -> mesh::RepairOptions {
+    mesh::RepairOptions {
+        components: match preprocess.components {
+            ComponentsConfig::KeepAll => mesh::ComponentPolicy::KeepAll,
+            ComponentsConfig::KeepLargest => mesh::ComponentPolicy::KeepLargest,
+        },
+        ..mesh::RepairOptions::default()
+    }
+}
+
+fn normalization(preprocess: &PreprocessConfig) -> mesh::ScaleNormalization {
+    match preprocess.scale {
+        ScaleConfig::None => mesh::ScaleNormalization::None,
+        ScaleConfig::UnitArea => mesh::ScaleNormalization::UnitArea,
+        ScaleConfig::UnitDiagonal => mesh::ScaleNormalization::UnitDiagonal,
+    }
+}
+
 /// Loads, repairs, normalises and welds every shape of the config.
 pub fn build(
     config: &Config,
@@ -244,18 +289,8 @@ pub fn build(
     progress: &Progress,
 ) -> Result<Vec<Shape>> {
     let pending = list(config, data_dir)?;
-    let repair = mesh::RepairOptions {
-        components: match config.preprocess.components {
-            ComponentsConfig::KeepAll => mesh::ComponentPolicy::KeepAll,
-            ComponentsConfig::KeepLargest => mesh::ComponentPolicy::KeepLargest,
-        },
-        ..mesh::RepairOptions::default()
-    };
-    let normalization = match config.preprocess.scale {
-        ScaleConfig::None => mesh::ScaleNormalization::None,
-        ScaleConfig::UnitArea => mesh::ScaleNormalization::UnitArea,
-        ScaleConfig::UnitDiagonal => mesh::ScaleNormalization::UnitDiagonal,
-    };
+    let repair = repair_options(&config.preprocess);
+    let normalization = normalization(&config.preprocess);
     let bar = progress.stage(
         "load",
         "reading, repairing and scaling the meshes (or making them)",

@@ -3,6 +3,7 @@
 //! Every write goes to a temporary file beside the target and is renamed into place, so a run
 //! that is killed leaves either the old file or the new one, never half of one.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -74,7 +75,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 pub struct Cache {
     root: PathBuf,
     damaged: Arc<Mutex<Vec<String>>>,
+    /// Entries by path, for a cache in memory (`tisim::api`'s sessions); `None` on disk.
+    memory: Option<Arc<Mutex<Entries>>>,
 }
+
+/// A cache in memory: each entry's bytes by the path it would have on disk.
+type Entries = BTreeMap<PathBuf, Vec<u8>>;
 
 const MAGIC: &[u8; 13] = b"TISIM-CACHE-1";
 const HEADER: usize = MAGIC.len() + 8 + 32;
@@ -85,6 +91,17 @@ impl Cache {
         Self {
             root,
             damaged: Arc::default(),
+            memory: None,
+        }
+    }
+
+    /// A cache that keeps its entries in memory (under a root that is never written), for as
+    /// long as it or a clone of it lives.
+    pub fn in_memory() -> Self {
+        Self {
+            root: PathBuf::from("memory"),
+            damaged: Arc::default(),
+            memory: Some(Arc::default()),
         }
     }
 
@@ -99,7 +116,11 @@ impl Cache {
         key: &str,
         decode: impl FnOnce(&[u8]) -> Option<T>,
     ) -> Option<T> {
-        let bytes = std::fs::read(self.path(kind, key)).ok()?;
+        let path = self.path(kind, key);
+        let bytes = match &self.memory {
+            Some(memory) => memory.lock().expect("not poisoned").get(&path)?.clone(),
+            None => std::fs::read(path).ok()?,
+        };
         let problem = match check_entry(&bytes) {
             Ok(payload) => match decode(payload) {
                 Some(value) => return Some(value),
@@ -120,7 +141,16 @@ impl Cache {
         bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         bytes.extend_from_slice(&Sha256::digest(payload));
         bytes.extend_from_slice(payload);
-        write_atomic(&self.path(kind, key), &bytes)
+        match &self.memory {
+            Some(memory) => {
+                memory
+                    .lock()
+                    .expect("not poisoned")
+                    .insert(self.path(kind, key), bytes);
+                Ok(())
+            }
+            None => write_atomic(&self.path(kind, key), &bytes),
+        }
     }
 
     /// The cache's folder.
@@ -145,6 +175,21 @@ impl Cache {
     /// The files in the cache's folder `folder` whose names start with `prefix`, sorted (for
     /// files that are not entries too, such as checkpoints and shard markers).
     pub fn files(&self, folder: &str, prefix: &str) -> Vec<PathBuf> {
+        if let Some(memory) = &self.memory {
+            let folder = self.root.join(folder);
+            return memory
+                .lock()
+                .expect("not poisoned")
+                .keys()
+                .filter(|path| {
+                    path.parent() == Some(&folder)
+                        && path
+                            .file_name()
+                            .is_some_and(|n| n.to_string_lossy().starts_with(prefix))
+                })
+                .cloned()
+                .collect();
+        }
         let mut paths: Vec<PathBuf> = std::fs::read_dir(self.root.join(folder))
             .into_iter()
             .flatten()

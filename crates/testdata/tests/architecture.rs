@@ -1,6 +1,7 @@
 //! The dependency rules of ARCHITECTURE.md, checked against `cargo metadata`: each workspace
-//! crate may depend only on the workspace crates listed for it, and only the binary may use the
-//! crates of the outer layer (configs, plots, progress bars, the command line).
+//! crate may depend only on the workspace crates listed for it, and only the front ends (the
+//! binary and the Python bindings) may use the crates of the outer layer (configs, plots,
+//! progress bars, the command line).
 
 use std::collections::BTreeMap;
 use std::process::Command;
@@ -29,13 +30,18 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "joint",
         ],
     ),
+    (
+        "tisim-python",
+        &["tisim", "mesh", "geodesic", "gmds", "descriptors", "eval"],
+    ),
 ];
 
-/// The binary: the one crate allowed the outer layer's dependencies.
-const BINARY: &str = "tisim";
+/// The front ends, the crates allowed the outer layer's dependencies: the runner (the binary)
+/// and the Python bindings, which reach the runner's methods through its `api` module.
+const FRONT_ENDS: &[&str] = &["tisim", "tisim-python"];
 
-/// External crates that belong to the binary alone.
-const BINARY_ONLY: &[&str] = &[
+/// External crates that belong to the front ends alone.
+const FRONT_END_ONLY: &[&str] = &[
     "clap",
     "indicatif",
     "plotters",
@@ -87,7 +93,7 @@ fn workspace_dependencies_follow_architecture_md() {
                 );
             }
             assert!(
-                name == BINARY || !BINARY_ONLY.contains(&dep_name),
+                FRONT_ENDS.contains(&name) || !FRONT_END_ONLY.contains(&dep_name),
                 "'{name}' is a library crate and must not depend on '{dep_name}'"
             );
         }

@@ -252,6 +252,13 @@ pub struct GmdsShape {
     model: gmds::Model,
 }
 
+impl GmdsShape {
+    /// The model: sample mesh and distances (its first `n_probe` samples are the probe).
+    pub fn model(&self) -> &gmds::Model {
+        &self.model
+    }
+}
+
 fn shape_of(surface: SampledSurface) -> Result<GmdsShape> {
     let SampledSurface {
         samples,

@@ -132,11 +132,11 @@ enum ClosestKind {
 
 /// The λ of the default `lambda-norm`: both terms are mean squared lengths, so λ = 1 weighs a
 /// unit of stretch as a unit of misfit.
-const SCALAR_LAMBDA: f64 = 1.0;
+pub(crate) const SCALAR_LAMBDA: f64 = 1.0;
 /// The default ε of `fixed-intrinsic`: a relative squared stretch of 10⁻⁵ (an RMS change of
 /// the probe's geodesics of 0.3% of its diameter), inside the frontiers of same-class TOSCA
 /// pairs, whose d_int runs from 10⁻⁶ to 10⁻⁴ over the default sweep (`cargo bench -p joint`).
-const EPSILON: f64 = 1e-5;
+pub(crate) const EPSILON: f64 = 1e-5;
 /// The inverse-distance rule's default k: the three corners of a triangle around a point.
 const CLOSEST_K: usize = 3;
 
@@ -355,6 +355,9 @@ impl Configured for MultiStart {
     }
     fn frontiers(&self) -> Option<&dyn Frontiers> {
         Some(&self.joint)
+    }
+    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn std::any::Any + Send>> {
+        Configured::description(&self.joint, shape, cache)
     }
 }
 

@@ -17,12 +17,11 @@ mod joint;
 mod sampling;
 mod shape_dna;
 
-#[cfg(test)]
-pub(crate) use gmds::GmdsRecord;
-#[cfg(test)]
-pub(crate) use icp::IcpRecord;
-#[cfg(test)]
-pub(crate) use joint::JointRecord;
+pub use gmds::{GmdsRecord, GmdsShape};
+pub use icp::IcpRecord;
+pub(crate) use joint::{EPSILON, SCALAR_LAMBDA};
+pub use joint::{JointPoint, JointRecord};
+pub use sampling::SampledSurface;
 
 use std::any::Any;
 use std::collections::hash_map::Entry;
@@ -49,7 +48,7 @@ use crate::store::{Cache, sha256_hex};
 /// A method as its module implements it: typed descriptions and records.
 pub trait Method: Send + Sync + 'static {
     /// What `describe` makes of one shape.
-    type Description: Send + Sync;
+    type Description: Send + Sync + 'static;
     /// What `compare` keeps of one pair.
     type Record: Record;
 
@@ -292,6 +291,9 @@ pub trait Configured: Send + Sync {
     fn compute(&self, context: &RunContext, inputs: &Inputs) -> Result<Computed>;
     /// The pairs' frontiers, for a method that sweeps one per pair (`tisim pareto`).
     fn frontiers(&self) -> Option<&dyn Frontiers>;
+    /// One shape's description (from the cache where it is there, put there otherwise), as
+    /// the method's own type (`tisim::api`).
+    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn Any + Send>>;
 }
 
 /// What a method that sweeps a frontier per pair offers `tisim pareto`.
@@ -352,6 +354,9 @@ impl<M: Method> Configured for M {
     fn frontiers(&self) -> Option<&dyn Frontiers> {
         Method::frontiers(self)
     }
+    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn Any + Send>> {
+        Ok(Box::new(describe_one(self, shape, cache)?))
+    }
 }
 
 /// The description of every shape (in the describe stage of a shard, of its shapes), from the
@@ -378,31 +383,32 @@ pub(crate) fn describe_all<M: Method>(
     let descriptions = shapes
         .par_iter()
         .map(|shape| {
-            let key = sha256_hex(format!("{}|{}", shape.hash, method.describe_key()).as_bytes());
-            let cached = context.cache.get(method.cache_kind(), &key, |bytes| {
-                let mut input = Decoder::new(bytes);
-                let description = method.decode_description(&mut input)?;
-                input.finish(description)
-            });
-            let description = match cached {
-                Some(description) => description,
-                None => {
-                    let description = no_panic(|| method.describe(shape, context.cache))
-                        .with_context(|| format!("{}: {}", method.name(), shape.name))?;
-                    let mut out = Encoder::new();
-                    method.encode_description(&description, &mut out);
-                    context
-                        .cache
-                        .put(method.cache_kind(), &key, &out.finish())?;
-                    description
-                }
-            };
+            let description = describe_one(method, shape, context.cache)
+                .with_context(|| format!("{}: {}", method.name(), shape.name))?;
             stage.inc(1);
             Ok(description)
         })
         .collect::<Result<Vec<_>>>();
     stage.finish();
     descriptions
+}
+
+/// One shape's description, from the cache where it is there (and put there otherwise).
+fn describe_one<M: Method>(method: &M, shape: &Shape, cache: &Cache) -> Result<M::Description> {
+    let key = sha256_hex(format!("{}|{}", shape.hash, method.describe_key()).as_bytes());
+    let cached = cache.get(method.cache_kind(), &key, |bytes| {
+        let mut input = Decoder::new(bytes);
+        let description = method.decode_description(&mut input)?;
+        input.finish(description)
+    });
+    if let Some(description) = cached {
+        return Ok(description);
+    }
+    let description = no_panic(|| method.describe(shape, cache))?;
+    let mut out = Encoder::new();
+    method.encode_description(&description, &mut out);
+    cache.put(method.cache_kind(), &key, &out.finish())?;
+    Ok(description)
 }
 
 fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Result<Computed> {

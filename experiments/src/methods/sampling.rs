@@ -213,8 +213,13 @@ impl SampledSurface {
     /// The sample mesh of `params` and its distance matrix, by `params.geodesic` on the full
     /// mesh.
     pub fn new(shape: &Shape, params: &geodesic::FarthestPointParams) -> Self {
-        let sample_mesh = params.sample_mesh(&shape.mesh);
-        let solver = params.geodesic.solver(&shape.mesh);
+        Self::of_mesh(&shape.mesh, params)
+    }
+
+    /// As [`SampledSurface::new`], for a mesh.
+    pub fn of_mesh(mesh: &mesh::Mesh, params: &geodesic::FarthestPointParams) -> Self {
+        let sample_mesh = params.sample_mesh(mesh);
+        let solver = params.geodesic.solver(mesh);
         let distances = geodesic::sample_distance_matrix(solver.as_ref(), &sample_mesh.samples);
         Self {
             samples: sample_mesh.samples,

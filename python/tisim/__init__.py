@@ -1,0 +1,60 @@
+"""tisim: topology-invariant similarity of nonrigid shapes (Bronstein, Bronstein and Kimmel 2009).
+
+The methods of the ``tisim`` runner on numpy arrays: GMDS (the Gromov-Hausdorff distance), the
+joint intrinsic-extrinsic distance and its Pareto frontier, ICP, shape-DNA and D2; geodesics and
+sampling; ROC, retrieval scores and classical MDS; and a run's results folder as arrays.
+
+Every method takes the keys of a config's ``[[methods]]`` entry as keyword arguments, with the
+same defaults (``tisim.method_keys("gmds")`` lists them), and gives the numbers ``tisim run``
+gives. Shapes are ``tisim.Shape`` objects or ``(vertices, faces)`` tuples; a ``tisim.Session``
+keeps what a shape's preparation computed, so comparing it against many others prepares it once.
+"""
+
+from ._tisim import (
+    Error,
+    MeshError,
+    MethodError,
+    Session,
+    Shape,
+    classical_mds,
+    d2,
+    farthest_point_samples,
+    geodesic_distances,
+    gmds,
+    icp,
+    joint_frontier,
+    method_keys,
+    read_mesh,
+    retrieval_scores,
+    roc,
+    run,
+    sample_mesh,
+    shape_dna,
+    shape_dna_distance,
+)
+from .results import Results, read_results
+
+__all__ = [
+    "Error",
+    "MeshError",
+    "MethodError",
+    "Results",
+    "Session",
+    "Shape",
+    "classical_mds",
+    "d2",
+    "farthest_point_samples",
+    "geodesic_distances",
+    "gmds",
+    "icp",
+    "joint_frontier",
+    "method_keys",
+    "read_mesh",
+    "read_results",
+    "retrieval_scores",
+    "roc",
+    "run",
+    "sample_mesh",
+    "shape_dna",
+    "shape_dna_distance",
+]
