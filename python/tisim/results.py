@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Union
+from typing import Dict, List, Optional, Union
 
 import numpy as np
 
@@ -17,14 +17,15 @@ class Results:
     ``distances[name]`` is the symmetric matrix a method's ROC and MDS used and
     ``directed[name]`` the matrix before symmetrisation (for the directed methods: ICP and the
     joint distance), both in the order of ``names``. ``summary[name]`` is the row of
-    ``summary.csv`` (``eer_percent``, ``auc``, ...), as floats.
+    ``summary.csv`` (``eer_percent``, ``auc``, ...), as floats. ``n_components`` is None for a
+    folder written before ``shapes.csv`` had that column.
     """
 
     folder: Path
     names: List[str]
     classes: List[str]
     welded: np.ndarray
-    n_components: np.ndarray
+    n_components: Optional[np.ndarray]
     distances: Dict[str, np.ndarray] = field(default_factory=dict)
     directed: Dict[str, np.ndarray] = field(default_factory=dict)
     summary: Dict[str, Dict[str, float]] = field(default_factory=dict)
@@ -49,7 +50,11 @@ def read_results(folder: Union[str, Path]) -> Results:
         names=[r["name"] for r in rows],
         classes=[r["class"] for r in rows],
         welded=np.array([r["welded"] == "true" for r in rows], dtype=bool),
-        n_components=np.array([int(r["n_components"]) for r in rows], dtype=np.int64),
+        n_components=(
+            np.array([int(r["n_components"]) for r in rows], dtype=np.int64)
+            if rows and "n_components" in rows[0]
+            else None
+        ),
     )
     summary = folder / "summary.csv"
     order: List[str] = []

@@ -1,0 +1,105 @@
+"""The bindings give the numbers of the runner: the same pairs through `tisim.run` and the
+`tisim` command, read back with `read_results`, and the method functions one pair at a time."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import tisim
+
+from conftest import METHODS
+
+
+@pytest.fixture(scope="session")
+def api_results(family_config, tmp_path_factory):
+    out = tmp_path_factory.mktemp("api")
+    return tisim.read_results(tisim.run(str(family_config), results=str(out)))
+
+
+@pytest.fixture(scope="session")
+def shapes(api_results, family_dir):
+    return [tisim.Shape.read(family_dir / f"{name}.off", scale="unit-area") for name in api_results.names]
+
+
+def test_run_from_python_matches_the_command(api_results, cli_results):
+    cli = tisim.read_results(cli_results)
+    assert cli.names == api_results.names
+    assert cli.classes == api_results.classes == ["ellipsoid", "ellipsoid", "peanut", "peanut"]
+    assert set(cli.distances) == set(METHODS) | {"shape-dna"}
+    for name, matrix in cli.distances.items():
+        np.testing.assert_array_equal(matrix, api_results.distances[name], err_msg=name)
+    for name, matrix in cli.directed.items():
+        np.testing.assert_array_equal(matrix, api_results.directed[name], err_msg=name)
+
+
+def pairs(n):
+    return [(i, j) for i, j in itertools.permutations(range(n), 2)]
+
+
+def test_gmds_pairs_match_the_run(api_results, shapes):
+    matrix = api_results.distances["gmds"]
+    session = tisim.Session()
+    for i, j in pairs(len(shapes)):
+        r = tisim.gmds(shapes[i], shapes[j], session=session, **METHODS["gmds"])
+        assert r["distance"] == matrix[i, j], (i, j)
+        for side in ("forward", "backward"):
+            e = r[side]
+            assert e["points"].shape == (30, 3)
+            assert e["triangles"].shape == (30,)
+            np.testing.assert_allclose(e["barycentric"].sum(axis=1), 1.0, atol=1e-12)
+        # The record read the other way round is turned round.
+        back = tisim.gmds(shapes[j], shapes[i], session=session, **METHODS["gmds"])
+        np.testing.assert_array_equal(back["forward"]["triangles"], r["backward"]["triangles"])
+
+
+def test_icp_and_joint_pairs_match_the_run(api_results, shapes):
+    icp = api_results.directed["icp"]
+    joint = api_results.directed["joint"]
+    session = tisim.Session()
+    for i, j in pairs(len(shapes)):
+        r = tisim.icp(shapes[i], shapes[j], session=session, **METHODS["icp"])
+        assert r["value"] == icp[i, j], (i, j)
+        rotation = r["rotation"]
+        np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-9)
+        assert np.linalg.det(rotation) == pytest.approx(1.0)
+        f = tisim.joint_frontier(
+            shapes[i], shapes[j], session=session, icp=METHODS["icp"], **METHODS["joint"]
+        )
+        assert f["value"] == joint[i, j], (i, j)
+        assert f["scalarizations"]["lambda-norm"] == f["value"]
+        np.testing.assert_array_equal(f["lambda"], [0.1, 1.0, 10.0])
+        assert f["z"].shape == (3, 30, 3)
+        # The λ-norm at λ = 1 is the least d_int + d_ext over the frontier's points.
+        assert f["value"] == pytest.approx(np.min(f["d_int"] + f["d_ext"]), rel=1e-12)
+
+
+def test_descriptor_distances_match_the_run(api_results, shapes):
+    for i, j in itertools.combinations(range(len(shapes)), 2):
+        assert tisim.shape_dna_distance(shapes[i], shapes[j], **METHODS["shape-dna"]) == api_results.distances["shape-dna"][i, j]
+        assert tisim.d2(shapes[i], shapes[j], **METHODS["d2"]) == api_results.distances["d2"][i, j]
+    dna = tisim.shape_dna(shapes[0], **METHODS["shape-dna"])
+    assert dna.shape == (10,) and np.all(np.diff(dna) >= 0)
+
+
+def test_roc_of_the_read_results_gives_the_summary(api_results):
+    for name, matrix in api_results.distances.items():
+        curve = tisim.roc(matrix, api_results.classes)
+        assert round(100 * curve["eer"], 2) == api_results.summary[name]["eer_percent"], name
+        assert round(curve["auc"], 4) == api_results.summary[name]["auc"], name
+
+
+def test_a_session_on_the_runs_cache_reads_its_records(api_results, shapes):
+    session = tisim.Session(cache=str(api_results.folder.parent / "cache"))
+    r = tisim.gmds(shapes[0], shapes[1], session=session, **METHODS["gmds"])
+    assert r["distance"] == api_results.distances["gmds"][0, 1]
+
+
+def test_prepared_shapes_give_the_same_pairs(api_results, shapes):
+    session = tisim.Session()
+    for shape in shapes:
+        session.prepare(shape, "gmds", **METHODS["gmds"])
+    r = tisim.gmds(shapes[2], shapes[3], session=session, **METHODS["gmds"])
+    assert r["distance"] == api_results.distances["gmds"][2, 3]
