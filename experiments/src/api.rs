@@ -8,8 +8,10 @@
 //! [`Session`] on a cache folder shares that folder's descriptions and records with `tisim run`.
 
 use std::any::Any;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
@@ -153,6 +155,10 @@ pub enum PairRecord {
 pub struct Session {
     cache: Cache,
     seed: u64,
+    /// Descriptions decoded already, by method and shape, for what reads a description
+    /// besides the runner's stages (`embedded_points`): decoding a 1000-sample model (its
+    /// distance matrix) costs a tenth of a GMDS pair.
+    decoded: Arc<Mutex<HashMap<String, Arc<dyn Any + Send + Sync>>>>,
 }
 
 /// Work folders of calls under way in this process (for checkpoints, which a call of two
@@ -165,6 +171,7 @@ impl Session {
         Self {
             cache: Cache::in_memory(),
             seed,
+            decoded: Arc::default(),
         }
     }
 
@@ -173,6 +180,18 @@ impl Session {
         Self {
             cache: Cache::new(folder),
             seed,
+            decoded: Arc::default(),
+        }
+    }
+
+    /// A session holding what this one holds now: for one in memory a copy, which goes its
+    /// own way from here (so a pair can be computed again from the same prepared shapes); for
+    /// one on disk the same folder.
+    pub fn snapshot(&self) -> Self {
+        Self {
+            cache: self.cache.snapshot(),
+            seed: self.seed,
+            decoded: self.decoded.clone(),
         }
     }
 
@@ -206,7 +225,11 @@ impl Session {
 
     /// The method's description of `shape` (its prepared form), from the session's cache
     /// where it is there.
-    pub fn describe(&self, entry: &MethodEntry, shape: &Shape) -> Result<Box<dyn Any + Send>> {
+    pub fn describe(
+        &self,
+        entry: &MethodEntry,
+        shape: &Shape,
+    ) -> Result<Box<dyn Any + Send + Sync>> {
         let plan = self.plan(std::slice::from_ref(entry))?;
         let method = &plan.methods[0];
         method
@@ -318,7 +341,24 @@ impl Session {
         model: &Shape,
         embedding: &gmds::Embedding,
     ) -> Result<Vec<[f64; 3]>> {
-        let description = self.describe(entry, model)?;
+        let key = format!("{}|{:?}|{}", entry.kind, entry.keys, model.0.hash);
+        let known = self
+            .decoded
+            .lock()
+            .expect("not poisoned")
+            .get(&key)
+            .cloned();
+        let description = match known {
+            Some(d) => d,
+            None => {
+                let d: Arc<dyn Any + Send + Sync> = Arc::from(self.describe(entry, model)?);
+                self.decoded
+                    .lock()
+                    .expect("not poisoned")
+                    .insert(key, d.clone());
+                d
+            }
+        };
         let shape = description
             .downcast_ref::<GmdsShape>()
             .ok_or_else(|| anyhow!("kind \"{}\" makes no GMDS model", entry.kind))?;

@@ -95,6 +95,19 @@ impl Cache {
         }
     }
 
+    /// A cache holding what this one holds now, on its own from here on in memory (a copy of
+    /// the entries), the same folder on disk.
+    pub fn snapshot(&self) -> Self {
+        Self {
+            root: self.root.clone(),
+            damaged: Arc::default(),
+            memory: self
+                .memory
+                .as_ref()
+                .map(|m| Arc::new(Mutex::new(m.lock().expect("not poisoned").clone()))),
+        }
+    }
+
     /// A cache that keeps its entries in memory (under a root that is never written), for as
     /// long as it or a clone of it lives.
     pub fn in_memory() -> Self {

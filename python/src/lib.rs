@@ -421,6 +421,15 @@ impl PySession {
         }
     }
 
+    /// A session holding what this one holds now: in memory a copy that goes its own way
+    /// from here (the shapes prepared so far, without recomputing them); on disk the same
+    /// folder.
+    fn copy(&self) -> Self {
+        Self {
+            inner: self.inner.snapshot(),
+        }
+    }
+
     /// Describes `shape` for the method `kind` with `keys` (and for a joint method, for the
     /// methods its `init` names, with `icp=` and `gmds=` keys) so that later calls in this
     /// session read it back.
@@ -1063,6 +1072,39 @@ fn run(
     Ok(out.display().to_string())
 }
 
+/// Seconds the runner's own call takes for a GMDS pair (`what = "gmds"`) or a joint frontier
+/// (`"joint"`), timed inside Rust around `tisim::api` alone: the reference of
+/// `python/benchmarks/overhead.py`, which times the Python call on the same session and shapes.
+#[pyfunction]
+#[pyo3(signature = (what, probe, model, session, icp=None, gmds=None, **keys))]
+#[allow(clippy::too_many_arguments)] // The signature of the calls it times.
+fn native_seconds(
+    py: Python<'_>,
+    what: &str,
+    probe: &Bound<'_, PyAny>,
+    model: &Bound<'_, PyAny>,
+    session: &Bound<'_, PySession>,
+    icp: Option<&Bound<'_, PyDict>>,
+    gmds: Option<&Bound<'_, PyDict>>,
+    keys: Option<&Bound<'_, PyDict>>,
+) -> PyResult<f64> {
+    let (a, b) = (shape_arg(probe, "probe")?, shape_arg(model, "model")?);
+    let s = &session.get().inner;
+    let entries = entries(what, keys, icp, gmds)?;
+    py.detach(|| {
+        let started = std::time::Instant::now();
+        match what {
+            "gmds" => s.compare(&entries, &a, &b).map(|_| ()),
+            "joint" => s.frontier(&entries, &a, &b).map(|_| ()),
+            other => Err(anyhow!(
+                "native_seconds times \"gmds\" or \"joint\", not \"{other}\""
+            )),
+        }
+        .map(|()| started.elapsed().as_secs_f64())
+    })
+    .map_err(method_error)
+}
+
 /// The module.
 #[pymodule]
 fn _tisim(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1087,5 +1129,6 @@ fn _tisim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(retrieval_scores, m)?)?;
     m.add_function(wrap_pyfunction!(classical_mds, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(native_seconds, m)?)?;
     Ok(())
 }

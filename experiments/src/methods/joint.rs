@@ -356,7 +356,11 @@ impl Configured for MultiStart {
     fn frontiers(&self) -> Option<&dyn Frontiers> {
         Some(&self.joint)
     }
-    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn std::any::Any + Send>> {
+    fn description(
+        &self,
+        shape: &Shape,
+        cache: &Cache,
+    ) -> Result<Box<dyn std::any::Any + Send + Sync>> {
         Configured::description(&self.joint, shape, cache)
     }
 }

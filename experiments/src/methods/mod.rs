@@ -293,7 +293,7 @@ pub trait Configured: Send + Sync {
     fn frontiers(&self) -> Option<&dyn Frontiers>;
     /// One shape's description (from the cache where it is there, put there otherwise), as
     /// the method's own type (`tisim::api`).
-    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn Any + Send>>;
+    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn Any + Send + Sync>>;
 }
 
 /// What a method that sweeps a frontier per pair offers `tisim pareto`.
@@ -354,7 +354,7 @@ impl<M: Method> Configured for M {
     fn frontiers(&self) -> Option<&dyn Frontiers> {
         Method::frontiers(self)
     }
-    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn Any + Send>> {
+    fn description(&self, shape: &Shape, cache: &Cache) -> Result<Box<dyn Any + Send + Sync>> {
         Ok(Box::new(describe_one(self, shape, cache)?))
     }
 }
