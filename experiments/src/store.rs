@@ -79,8 +79,9 @@ pub struct Cache {
     memory: Option<Arc<Mutex<Entries>>>,
 }
 
-/// A cache in memory: each entry's bytes by the path it would have on disk.
-type Entries = BTreeMap<PathBuf, Vec<u8>>;
+/// A cache in memory: each entry's payload by the path it would have on disk (shared, so a
+/// read copies no bytes).
+type Entries = BTreeMap<PathBuf, Arc<Vec<u8>>>;
 
 const MAGIC: &[u8; 13] = b"TISIM-CACHE-1";
 const HEADER: usize = MAGIC.len() + 8 + 32;
@@ -130,10 +131,12 @@ impl Cache {
         decode: impl FnOnce(&[u8]) -> Option<T>,
     ) -> Option<T> {
         let path = self.path(kind, key);
-        let bytes = match &self.memory {
-            Some(memory) => memory.lock().expect("not poisoned").get(&path)?.clone(),
-            None => std::fs::read(path).ok()?,
-        };
+        if let Some(memory) = &self.memory {
+            // Memory is not torn or flipped as a file can be: the payload, unchecked.
+            let payload = memory.lock().expect("not poisoned").get(&path)?.clone();
+            return decode(&payload);
+        }
+        let bytes = std::fs::read(path).ok()?;
         let problem = match check_entry(&bytes) {
             Ok(payload) => match decode(payload) {
                 Some(value) => return Some(value),
@@ -149,21 +152,20 @@ impl Cache {
 
     /// Stores `payload` for `key`.
     pub fn put(&self, kind: &str, key: &str, payload: &[u8]) -> Result<()> {
+        if let Some(memory) = &self.memory {
+            let payload = Arc::new(payload.to_vec());
+            memory
+                .lock()
+                .expect("not poisoned")
+                .insert(self.path(kind, key), payload);
+            return Ok(());
+        }
         let mut bytes = Vec::with_capacity(HEADER + payload.len());
         bytes.extend_from_slice(MAGIC);
         bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         bytes.extend_from_slice(&Sha256::digest(payload));
         bytes.extend_from_slice(payload);
-        match &self.memory {
-            Some(memory) => {
-                memory
-                    .lock()
-                    .expect("not poisoned")
-                    .insert(self.path(kind, key), bytes);
-                Ok(())
-            }
-            None => write_atomic(&self.path(kind, key), &bytes),
-        }
+        write_atomic(&self.path(kind, key), &bytes)
     }
 
     /// The cache's folder.
@@ -285,4 +287,30 @@ pub fn mesh_from_bytes(bytes: &[u8]) -> Option<(mesh::Mesh, String)> {
         .collect();
     let mesh = mesh::Mesh::new(positions, triangles).ok()?;
     Some((mesh, note))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cache_in_memory_keeps_entries_and_a_snapshot_goes_its_own_way() {
+        let cache = Cache::in_memory();
+        let read = |c: &Cache, key: &str| c.get("kind", key, |b| Some(b.to_vec()));
+        assert_eq!(read(&cache, "a"), None);
+        cache.put("kind", "a", b"first").unwrap();
+        assert_eq!(read(&cache, "a").as_deref(), Some(&b"first"[..]));
+        assert_eq!(cache.keys("kind"), vec!["a".to_string()]);
+        assert!(cache.keys("other").is_empty());
+        let snapshot = cache.snapshot();
+        cache.put("kind", "b", b"second").unwrap();
+        snapshot.put("kind", "c", b"third").unwrap();
+        assert_eq!(cache.keys("kind"), vec!["a".to_string(), "b".to_string()]);
+        assert_eq!(
+            snapshot.keys("kind"),
+            vec!["a".to_string(), "c".to_string()]
+        );
+        // Nothing reached the disk.
+        assert!(!cache.root().exists());
+    }
 }
