@@ -519,18 +519,45 @@ fn entries(
     Ok(list)
 }
 
-/// Checks the entries (bad keys raise ValueError), then compares the pair without the GIL.
-fn compare_pair(
-    py: Python<'_>,
-    session: &SessionRef,
-    entries: &[api::MethodEntry],
-    probe: &api::Shape,
-    model: &api::Shape,
-) -> PyResult<api::PairRecord> {
-    let session = session.get();
-    session.check(entries).map_err(value_error)?;
-    py.detach(|| session.compare(entries, probe, model))
+/// A pair call's arguments, checked: the two shapes, the session, and the method with the
+/// methods it needs (a bad key raises ValueError here, before any work).
+struct PairCall {
+    probe: Arc<api::Shape>,
+    model: Arc<api::Shape>,
+    session: SessionRef,
+    entries: Vec<api::MethodEntry>,
+}
+
+impl PairCall {
+    fn new(
+        kind: &str,
+        (probe, model): (&Bound<'_, PyAny>, &Bound<'_, PyAny>),
+        session: Option<&Bound<'_, PySession>>,
+        keys: Option<&Bound<'_, PyDict>>,
+        starts: (Option<&Bound<'_, PyDict>>, Option<&Bound<'_, PyDict>>),
+    ) -> PyResult<Self> {
+        let call = Self {
+            probe: shape_arg(probe, "probe")?,
+            model: shape_arg(model, "model")?,
+            session: session_of(session),
+            entries: entries(kind, keys, starts.0, starts.1)?,
+        };
+        call.session().check(&call.entries).map_err(value_error)?;
+        Ok(call)
+    }
+
+    fn session(&self) -> &api::Session {
+        self.session.get()
+    }
+
+    /// The pair's record, computed without the GIL.
+    fn record(&self, py: Python<'_>) -> PyResult<api::PairRecord> {
+        py.detach(|| {
+            self.session()
+                .compare(&self.entries, &self.probe, &self.model)
+        })
         .map_err(method_error)
+    }
 }
 
 // ---- mesh-level functions ----------------------------------------------------------------
@@ -675,10 +702,8 @@ fn icp<'py>(
     session: Option<&Bound<'py, PySession>>,
     keys: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (a, b) = (shape_arg(probe, "probe")?, shape_arg(model, "model")?);
-    let session = session_of(session);
-    let entries = entries("icp", keys, None, None)?;
-    let api::PairRecord::Icp(r) = compare_pair(py, &session, &entries, &a, &b)? else {
+    let call = PairCall::new("icp", (probe, model), session, keys, (None, None))?;
+    let api::PairRecord::Icp(r) = call.record(py)? else {
         return Err(method_error(anyhow!("icp kept another record")));
     };
     let rotation = ndarray::Array2::from_shape_fn((3, 3), |(i, k)| r.motion.rotation[i][k]);
@@ -734,10 +759,8 @@ fn scalar_distance(
     session: Option<&Bound<'_, PySession>>,
     keys: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<f64> {
-    let (a, b) = (shape_arg(probe, "probe")?, shape_arg(model, "model")?);
-    let session = session_of(session);
-    let entries = entries(kind, keys, None, None)?;
-    match compare_pair(py, &session, &entries, &a, &b)? {
+    let call = PairCall::new(kind, (probe, model), session, keys, (None, None))?;
+    match call.record(py)? {
         api::PairRecord::Scalar(v) => Ok(v),
         _ => Err(method_error(anyhow!("{kind} kept another record"))),
     }
@@ -805,18 +828,16 @@ fn gmds_distance<'py>(
     session: Option<&Bound<'py, PySession>>,
     keys: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (a, b) = (shape_arg(probe, "probe")?, shape_arg(model, "model")?);
-    let session = session_of(session);
-    let entries = entries("gmds", keys, None, None)?;
-    let api::PairRecord::Gmds(r) = compare_pair(py, &session, &entries, &a, &b)? else {
+    let call = PairCall::new("gmds", (probe, model), session, keys, (None, None))?;
+    let api::PairRecord::Gmds(r) = call.record(py)? else {
         return Err(method_error(anyhow!("gmds kept another record")));
     };
-    let s = session.get();
+    let (s, entry) = (call.session(), &call.entries[0]);
     let (forward, backward) = py
         .detach(|| -> anyhow::Result<_> {
             Ok((
-                s.embedded_points(&entries[0], &b, &r.forward)?,
-                s.embedded_points(&entries[0], &a, &r.backward)?,
+                s.embedded_points(entry, &call.model, &r.forward)?,
+                s.embedded_points(entry, &call.probe, &r.backward)?,
             ))
         })
         .map_err(method_error)?;
@@ -857,14 +878,11 @@ fn joint_frontier<'py>(
     gmds: Option<&Bound<'py, PyDict>>,
     keys: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (a, b) = (shape_arg(probe, "probe")?, shape_arg(model, "model")?);
-    let session = session_of(session);
-    let entries = entries("joint", keys, icp, gmds)?;
-    let s = session.get();
-    s.check(&entries).map_err(value_error)?;
-    let resolved = s.resolved(&entries).map_err(value_error)?;
+    let call = PairCall::new("joint", (probe, model), session, keys, (icp, gmds))?;
+    let s = call.session();
+    let resolved = s.resolved(&call.entries).map_err(value_error)?;
     let morph = py
-        .detach(|| s.frontier(&entries, &a, &b))
+        .detach(|| s.frontier(&call.entries, &call.probe, &call.model))
         .map_err(method_error)?;
     let f = &morph.frontier;
     let normalized = f.normalized();
@@ -1088,14 +1106,13 @@ fn native_seconds(
     gmds: Option<&Bound<'_, PyDict>>,
     keys: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<f64> {
-    let (a, b) = (shape_arg(probe, "probe")?, shape_arg(model, "model")?);
-    let s = &session.get().inner;
-    let entries = entries(what, keys, icp, gmds)?;
+    let call = PairCall::new(what, (probe, model), Some(session), keys, (icp, gmds))?;
+    let (s, entries) = (call.session(), &call.entries);
     py.detach(|| {
         let started = std::time::Instant::now();
         match what {
-            "gmds" => s.compare(&entries, &a, &b).map(|_| ()),
-            "joint" => s.frontier(&entries, &a, &b).map(|_| ()),
+            "gmds" => s.compare(entries, &call.probe, &call.model).map(|_| ()),
+            "joint" => s.frontier(entries, &call.probe, &call.model).map(|_| ()),
             other => Err(anyhow!(
                 "native_seconds times \"gmds\" or \"joint\", not \"{other}\""
             )),
