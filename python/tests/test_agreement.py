@@ -4,13 +4,14 @@
 from __future__ import annotations
 
 import itertools
+import subprocess
 
 import numpy as np
 import pytest
 
 import tisim
 
-from conftest import METHODS
+from conftest import METHODS, tisim_binary
 
 
 @pytest.fixture(scope="session")
@@ -103,3 +104,48 @@ def test_prepared_shapes_give_the_same_pairs(api_results, shapes):
         session.prepare(shape, "gmds", **METHODS["gmds"])
     r = tisim.gmds(shapes[2], shapes[3], session=session, **METHODS["gmds"])
     assert r["distance"] == api_results.distances["gmds"][2, 3]
+
+
+GENERATED = """
+name = "generated"
+seed = 1
+[dataset]
+kind = "generated"
+n_poses = 2
+grid_step = 0.09
+[preprocess]
+scale = "unit-area"
+components = "keep-largest"  # this coarse grid leaves a speck beside one starfish
+[[methods]]
+kind = "shape-dna"
+n_eigenvalues = 10
+[[methods]]
+kind = "icp"
+n_samples = 200
+[[methods]]
+kind = "gmds"
+n_samples = 150
+n_probe = 30
+[output]
+formats = ["svg"]
+"""
+
+
+def test_a_generated_run_reads_back_as_the_command_wrote_it(tmp_path):
+    """The runner's generated world (no files), run by the tisim command: `read_results` gives
+    the matrices of its CSV files, and `tisim.run` the same matrices in this process."""
+    binary = tisim_binary()
+    if binary is None:
+        pytest.skip("no tisim binary: build it with cargo build --release -p tisim, or set TISIM_BIN")
+    config = tmp_path / "generated.toml"
+    config.write_text(GENERATED)
+    subprocess.run([str(binary), "run", str(config), "--results", str(tmp_path / "cli"), "--quiet"], check=True)
+    cli = tisim.read_results(tmp_path / "cli/generated")
+    assert len(cli.names) == 10 and len(set(cli.classes)) == 5
+    assert cli.methods == ["shape-dna", "icp", "gmds"]
+    for name, matrix in cli.distances.items():
+        csv = np.genfromtxt(tmp_path / f"cli/generated/distances/{name}.csv", delimiter=",", skip_header=1)[:, 1:]
+        np.testing.assert_array_equal(matrix, csv, err_msg=name)
+    here = tisim.read_results(tisim.run(str(config), results=str(tmp_path / "api")))
+    for name, matrix in cli.distances.items():
+        np.testing.assert_array_equal(matrix, here.distances[name], err_msg=name)
