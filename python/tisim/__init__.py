@@ -8,6 +8,18 @@ Every method takes the keys of a config's ``[[methods]]`` entry as keyword argum
 same defaults (``tisim.method_keys("gmds")`` lists them), and gives the numbers ``tisim run``
 gives. Shapes are ``tisim.Shape`` objects or ``(vertices, faces)`` tuples; a ``tisim.Session``
 keeps what a shape's preparation computed, so comparing it against many others prepares it once.
+
+Conventions of every function:
+
+- Vertices are ``(n, 3)`` and faces ``(m, 3)`` arrays (or anything ``numpy.asarray`` takes) in
+  any memory order or stride. Vertices of another real type are converted to float64; faces
+  must be integers of any width (floats raise ``TypeError``). A wrong shape raises
+  ``ValueError``.
+- A wrong key or value raises ``ValueError`` naming it. A mesh that cannot be read or built
+  raises ``MeshError`` (the file and line, or the problem); a method that fails on a shape or
+  pair (a shape of several components for GMDS or the joint distance, say) raises
+  ``MethodError``; both are ``tisim.Error``.
+- Every computation releases the GIL, so threads run calls side by side.
 """
 
 from ._tisim import (
