@@ -767,16 +767,21 @@ fn scalar_distance(
 }
 
 /// A shape's shape-DNA (the first `n_eigenvalues` nonzero Laplace–Beltrami eigenvalues, as the
-/// `kind = "shape-dna"` keys ask), as a float64 array.
+/// `kind = "shape-dna"` keys ask), as a float64 array: `shape_dna(shape)` for a `tisim.Shape`
+/// or a `(vertices, faces)` tuple, or `shape_dna(vertices, faces)`.
 #[pyfunction]
-#[pyo3(signature = (shape, session=None, **keys))]
+#[pyo3(signature = (shape, faces=None, session=None, **keys))]
 fn shape_dna<'py>(
     py: Python<'py>,
     shape: &Bound<'py, PyAny>,
+    faces: Option<&Bound<'py, PyAny>>,
     session: Option<&Bound<'py, PySession>>,
     keys: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let shape = shape_arg(shape, "shape")?;
+    let shape = match faces {
+        Some(faces) => shape_arg(&PyTuple::new(py, [shape, faces])?.into_any(), "shape")?,
+        None => shape_arg(shape, "shape")?,
+    };
     let session = session_of(session);
     let entries = entries("shape-dna", keys, None, None)?;
     let s = session.get();

@@ -186,3 +186,28 @@ def test_calls_release_the_gil(sphere):
         done.wait(0.001)
     worker.join()
     assert ticks > 20
+
+
+def test_shape_dna_takes_a_shape_or_its_arrays(sphere):
+    v, f = sphere
+    # The unit sphere's first nonzero Laplace-Beltrami eigenvalue is 2, three times; times the
+    # area (4 pi) by default (normalize_area), 8 pi.
+    dna = tisim.shape_dna(v, f, n_eigenvalues=3)
+    np.testing.assert_allclose(dna, [8 * np.pi] * 3, rtol=0.01)
+    unscaled = tisim.shape_dna(v, f, n_eigenvalues=3, normalize_area=False)
+    np.testing.assert_allclose(unscaled, [2, 2, 2], rtol=0.01)
+    np.testing.assert_array_equal(tisim.shape_dna((v, f), n_eigenvalues=3), dna)
+    np.testing.assert_array_equal(tisim.shape_dna(tisim.Shape(v, f), n_eigenvalues=3), dna)
+
+
+def test_every_native_function_has_a_stub_and_a_docstring():
+    import ast
+    from pathlib import Path
+
+    stubs = ast.parse((Path(tisim.__file__).parent / "_tisim.pyi").read_text())
+    stubbed = {n.name for n in stubs.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    native = {n for n in dir(tisim._tisim) if not n.startswith("_")}
+    assert native == stubbed
+    for name in native:
+        assert getattr(tisim._tisim, name).__doc__, name
+    assert set(tisim.__all__) >= native - {"native_seconds"}
