@@ -59,11 +59,8 @@ impl Shape {
     /// says; named by the file's stem.
     pub fn read(path: &Path, preprocess: &toml::Table) -> Result<Self> {
         let preprocess = parse_preprocess(preprocess)?;
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let format = mesh::MeshFormat::from_path(path)?;
+        let soup = mesh::io::read_polygons(path)?;
         let at = mesh::Location::file(path);
-        let soup = mesh::io::parse_polygons(&bytes, format, &at)?;
         let name = path.file_stem().map_or_else(
             || path.display().to_string(),
             |s| s.to_string_lossy().into(),
@@ -391,12 +388,9 @@ pub fn scalarizations(
             .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
     };
     let lambda = number("scalar_lambda").unwrap_or(methods::SCALAR_LAMBDA);
-    let swept = frontier
-        .points
-        .iter()
-        .any(|p| (p.lambda - lambda).abs() <= 1e-9 * p.lambda.abs().max(lambda.abs()));
+    let lambdas: Vec<f64> = frontier.points.iter().map(|p| p.lambda).collect();
     let mut values = Vec::new();
-    if swept {
+    if methods::is_swept(&lambdas, lambda) {
         values.push((
             "lambda-norm",
             ::joint::Scalarization::LambdaNorm(lambda).value(frontier),

@@ -46,8 +46,9 @@ fn method_error(e: anyhow::Error) -> PyErr {
     MethodError::new_err(format!("{e:#}"))
 }
 
+/// A mesh error (a library's, or the runner's with its causes) as `tisim.MeshError`.
 fn mesh_error(e: impl std::fmt::Display) -> PyErr {
-    MeshError::new_err(e.to_string())
+    MeshError::new_err(format!("{e:#}"))
 }
 
 fn value_error(e: anyhow::Error) -> PyErr {
@@ -300,7 +301,7 @@ impl PyShape {
         let name = name.unwrap_or_else(|| "shape".to_string());
         let shape = py
             .detach(|| api::Shape::new(&name, positions, &triangles, &keys))
-            .map_err(mesh_error_any)?;
+            .map_err(mesh_error)?;
         Ok(Self {
             inner: Arc::new(shape),
         })
@@ -319,7 +320,7 @@ impl PyShape {
         let keys = preprocess_keys(scale, components)?;
         let shape = py
             .detach(|| api::Shape::read(&path, &keys))
-            .map_err(mesh_error_any)?;
+            .map_err(mesh_error)?;
         Ok(Self {
             inner: Arc::new(shape),
         })
@@ -373,10 +374,6 @@ impl PyShape {
     }
 }
 
-fn mesh_error_any(e: anyhow::Error) -> PyErr {
-    MeshError::new_err(format!("{e:#}"))
-}
-
 /// A shape argument: a `Shape`, or a `(vertices, faces)` pair (built with the defaults).
 fn shape_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Arc<api::Shape>> {
     if let Ok(shape) = obj.cast::<PyShape>() {
@@ -390,7 +387,7 @@ fn shape_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Arc<api::Shape>> {
         let shape = obj
             .py()
             .detach(|| api::Shape::new(what, positions, &triangles, &toml::Table::new()))
-            .map_err(mesh_error_any)?;
+            .map_err(mesh_error)?;
         return Ok(Arc::new(shape));
     }
     Err(PyTypeError::new_err(format!(

@@ -215,11 +215,8 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         bail!("epsilon = {epsilon}: a finite number ≥ 0");
     }
     // The λ-norm is the least d_int + λ d_ext over the frontier's points: at a λ that was not
-    // fitted it reads points fitted at other λ, an upper bound that looks like a distance. A λ
-    // written in decimal is one of the sweep's when it is that value to rounding (the default
-    // sweep's 10^(k/3) are computed).
-    let swept = |l: f64| (l - scalar_lambda).abs() <= 1e-9 * l.abs().max(scalar_lambda.abs());
-    if kind == ScalarizationKind::LambdaNorm && !lambdas.iter().any(|&l| swept(l)) {
+    // fitted it reads points fitted at other λ, an upper bound that looks like a distance.
+    if kind == ScalarizationKind::LambdaNorm && !is_swept(&lambdas, scalar_lambda) {
         bail!(
             "scalar_lambda = {scalar_lambda}{} is not one of lambdas = {lambdas:?}: the λ-norm would read points fitted at other λ (an upper bound); add it to lambdas or choose one of them",
             if keys.scalar_lambda.is_none() {
@@ -281,6 +278,14 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         init,
         params,
     })
+}
+
+/// Whether `lambda` is one of `lambdas`: a λ written in decimal is one of the sweep's when it
+/// is that value to rounding (the default sweep's 10^(k/3) are computed).
+pub(crate) fn is_swept(lambdas: &[f64], lambda: f64) -> bool {
+    lambdas
+        .iter()
+        .any(|&l| (l - lambda).abs() <= 1e-9 * l.abs().max(lambda.abs()))
 }
 
 /// A joint method of several starts, run as one single-start method per start. The sweep from

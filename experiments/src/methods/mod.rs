@@ -19,7 +19,7 @@ mod shape_dna;
 
 pub use gmds::{GmdsRecord, GmdsShape};
 pub use icp::IcpRecord;
-pub(crate) use joint::{EPSILON, SCALAR_LAMBDA};
+pub(crate) use joint::{EPSILON, SCALAR_LAMBDA, is_swept};
 pub use joint::{JointPoint, JointRecord};
 pub use sampling::SampledSurface;
 
