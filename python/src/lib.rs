@@ -46,9 +46,10 @@ fn method_error(e: anyhow::Error) -> PyErr {
     MethodError::new_err(format!("{e:#}"))
 }
 
-/// A mesh error (a library's, or the runner's with its causes) as `tisim.MeshError`.
+/// A mesh error as `tisim.MeshError`: the mesh layer's message, which names the file, line and
+/// cause itself (so no chain of causes is added, which would repeat them).
 fn mesh_error(e: impl std::fmt::Display) -> PyErr {
-    MeshError::new_err(format!("{e:#}"))
+    MeshError::new_err(e.to_string())
 }
 
 fn value_error(e: anyhow::Error) -> PyErr {

@@ -211,3 +211,10 @@ def test_every_native_function_has_a_stub_and_a_docstring():
     for name in native:
         assert getattr(tisim._tisim, name).__doc__, name
     assert set(tisim.__all__) >= native - {"native_seconds"}
+
+
+def test_a_shape_of_bad_arrays_is_refused_not_a_panic():
+    with pytest.raises(tisim.MeshError, match="references vertex 7"):
+        tisim.Shape(np.eye(3), [[0, 1, 7]])
+    with pytest.raises(tisim.MeshError, match="No such file"):
+        tisim.Shape.read("/nonexistent/shape.off")

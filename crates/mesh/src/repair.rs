@@ -182,6 +182,26 @@ pub fn build_mesh(
         });
     }
 
+    // A soup built in code (`push_face`) is not checked as a parsed file is.
+    for face_idx in 0..soup.n_faces() {
+        let face = soup.face(face_idx);
+        if face.len() < 3 {
+            return Err(MeshError::TooFewCorners {
+                at: at.clone(),
+                face_idx,
+                n_corners: face.len(),
+            });
+        }
+        if let Some(&v) = face.iter().find(|&&v| v as usize >= n_read) {
+            return Err(MeshError::IndexOutOfRange {
+                at: at.clone(),
+                face_idx,
+                vertex_idx: i64::from(v),
+                n_vertices: n_read,
+            });
+        }
+    }
+
     // 1. Duplicate vertices map to the first vertex with the same coordinates.
     let merged_into: Vec<u32> = if options.merge_duplicate_vertices {
         let mut first_with: HashMap<[u64; 3], u32> = HashMap::with_capacity(n_read);

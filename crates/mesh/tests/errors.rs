@@ -324,3 +324,35 @@ fn unknown_extension_and_missing_file() {
     assert!(matches!(err, MeshError::Io { .. }));
     assert!(err.to_string().contains("/nonexistent/cat.off"), "{err}");
 }
+
+#[test]
+fn a_soup_built_in_code_is_checked_as_a_file_is() {
+    let at = mesh::Location::file("arrays");
+    let soup = |faces: &[&[u32]]| {
+        let mut soup = mesh::PolygonSoup::new();
+        soup.positions = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        for face in faces {
+            soup.push_face(face);
+        }
+        soup
+    };
+    let err = mesh::build_mesh(soup(&[&[0, 1, 7]]), &RepairOptions::default(), &at).unwrap_err();
+    assert!(matches!(
+        err,
+        MeshError::IndexOutOfRange {
+            face_idx: 0,
+            vertex_idx: 7,
+            n_vertices: 3,
+            ..
+        }
+    ));
+    assert!(err.to_string().contains("arrays"), "{err}");
+    for short in [&[][..], &[0][..], &[0, 1][..]] {
+        let err = mesh::build_mesh(soup(&[&[0, 1, 2], short]), &RepairOptions::default(), &at)
+            .unwrap_err();
+        assert!(
+            matches!(err, MeshError::TooFewCorners { face_idx: 1, .. }),
+            "{err}"
+        );
+    }
+}
