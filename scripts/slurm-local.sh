@@ -1,20 +1,25 @@
 #!/usr/bin/env bash
-# A real Slurm on this machine, and the default config run on it as a sharded array job.
+# A real Slurm on this machine, and a config run on it as a sharded array job.
 #
 # Installs Debian's slurm-wlm and munge (as root; there is no systemd), writes a one-node
 # slurm.conf sized by `slurmd -C` with a small MaxArraySize, starts munged, slurmctld and
-# slurmd, submits configs/default.toml with `tisim slurm --submit` as more tasks than one array
-# may hold, waits for the merge, and compares every file under distances/ with a run on this
-# machine, byte for byte. `.ci/run` runs it. Exits non-zero, saying why, if any step fails.
+# slurmd, submits the config with `tisim slurm --submit` as more tasks than one array may hold,
+# waits for the merge, and compares every file under distances/ with a run on this machine,
+# byte for byte. `.ci/run` runs it. Exits non-zero, saying why, if any step fails.
 #
-# Environment: TASKS (shards, default 7), MAX_ARRAY_SIZE (default 3), KEEP=1 leaves the
-# daemons running and the work folder in place.
+# The config is experiments/tests/fixtures/every-kind.toml: every kind of method on the
+# generated world, in seconds (configs/default.toml, as CONFIG=configs/default.toml, checks the
+# same in about three minutes: 77 s for the local run, 101 s under Slurm).
+#
+# Environment: CONFIG, TASKS (shards, default 7), MAX_ARRAY_SIZE (default 3), KEEP=1 leaves the
+# daemons running and the work folder in place; INSTALL_ONLY=1 installs the packages and stops
+# (`.ci/run` does that beside its build, since it is mostly waiting on the network).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TASKS=${TASKS:-7}
 MAX_ARRAY_SIZE=${MAX_ARRAY_SIZE:-3}
-CONFIG=configs/default.toml
-NAME=default
+CONFIG=${CONFIG:-experiments/tests/fixtures/every-kind.toml}
+NAME=$(sed -n 's/^name = "\(.*\)"$/\1/p' "$CONFIG" | head -1)
 say() { echo "slurm-local: $*"; }
 fail() { echo "slurm-local: FAILED: $*" >&2; exit 1; }
 
@@ -26,6 +31,8 @@ if ! command -v slurmctld > /dev/null || ! command -v munged > /dev/null; then
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge > /dev/null ||
         fail "apt-get install slurm-wlm munge"
 fi
+[ "${INSTALL_ONLY:-0}" != 1 ] || exit 0
+[ -n "$NAME" ] || fail "$CONFIG has no name = \"...\" line"
 
 host=$(hostname -s)
 # The node line as slurmd sees this machine: declaring more CPUs or memory drains the node.

@@ -357,7 +357,13 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
 #[test]
 fn cold_runs_on_one_and_two_threads_write_identical_distances() {
     let dir = temp_dir("e2e", "cold");
-    std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+    // Every method of the tiny config, on its shapes with the bipeds' welded variants only:
+    // welded and plain shapes as before, in fewer pairs (the two runs took 44 s here, against
+    // 78 s with every shape's variant).
+    let welds = "[welding]\nmax_gap";
+    assert!(TINY.contains(welds));
+    let config = TINY.replace(welds, "[welding]\nshapes = [\"biped-*\"]\nmax_gap");
+    std::fs::write(dir.join("tiny.toml"), config).unwrap();
     let mut runs = Vec::new();
     for threads in ["1", "2"] {
         let root = format!("out-{threads}");
@@ -379,6 +385,8 @@ fn cold_runs_on_one_and_two_threads_write_identical_distances() {
             String::from_utf8_lossy(&output.stderr)
         );
         let folder = dir.join(&root).join("tiny");
+        let shapes = manifest(&folder)["shapes"].as_array().unwrap().clone();
+        assert!(shapes.iter().any(|s| s["welded"] == true), "{shapes:?}");
         for method in manifest(&folder)["methods"].as_array().unwrap() {
             // The sweep over the scalarisation's λ reads the joint method's records.
             let shares = method["name"]

@@ -10,45 +10,8 @@ use std::time::{Duration, Instant};
 
 use common::{distance_files, manifest, temp_dir, tisim_command};
 
-/// Every kind of method on the generated world: two starts of the joint distance read ICP's
-/// and GMDS's records of the same pair. ICP comes first, and from many starts, so that a shard
-/// can be killed in the middle of its pairs (its checkpoint is written every 16 pairs).
-const EVERY_KIND: &str = r#"
-name = "every-kind"
-seed = 3
-[dataset]
-kind = "generated"
-n_poses = 2
-grid_step = 0.08
-[preprocess]
-scale = "unit-area"
-components = "keep-largest"
-[welding]
-max_gap = 0.1
-[[methods]]
-kind = "icp"
-n_samples = 300
-extra_rotations = 12
-[[methods]]
-kind = "d2"
-n_samples = 256
-n_pairs = 5000
-[[methods]]
-kind = "shape-dna"
-n_eigenvalues = 6
-[[methods]]
-kind = "gmds"
-n_samples = 60
-n_probe = 15
-[[methods]]
-kind = "joint"
-n_samples = 60
-n_probe = 15
-lambdas = [0.1, 1.0, 10.0]
-init = ["icp", "gmds"]
-[output]
-plots = false
-"#;
+/// Every kind of method on the generated world, small (its comments say why it is as it is).
+const EVERY_KIND: &str = include_str!("fixtures/every-kind.toml");
 
 fn output(dir: &Path, args: &[&str]) -> Output {
     tisim_command(dir, args).output().unwrap()
