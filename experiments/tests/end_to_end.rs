@@ -385,9 +385,10 @@ fn cold_runs_on_one_and_two_threads_write_identical_distances() {
             String::from_utf8_lossy(&output.stderr)
         );
         let folder = dir.join(&root).join("tiny");
-        let shapes = manifest(&folder)["shapes"].as_array().unwrap().clone();
+        let manifest = manifest(&folder);
+        let shapes = manifest["shapes"].as_array().unwrap();
         assert!(shapes.iter().any(|s| s["welded"] == true), "{shapes:?}");
-        for method in manifest(&folder)["methods"].as_array().unwrap() {
+        for method in manifest["methods"].as_array().unwrap() {
             // The sweep over the scalarisation's λ reads the joint method's records.
             let shares = method["name"]
                 .as_str()
