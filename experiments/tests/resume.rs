@@ -134,7 +134,9 @@ fn run_config(dir: &Path, config: &str) -> String {
 }
 
 /// Every kind of cache entry: meshes read from files, weld records, farthest-point samples,
-/// D2 histograms, ICP samples, spectra, pair records.
+/// D2 histograms, ICP samples, spectra, pair records. GMDS searches few starts: these tests
+/// are about the entries, and the damage test recomputes every pair 12 times (its GMDS pairs
+/// took 1.6 s a run with the default search, 0.6 s with this one).
 const CACHED: &str = r#"
 name = "cached"
 seed = 2
@@ -172,6 +174,9 @@ n_eigenvalues = 6
 kind = "gmds"
 n_samples = 60
 n_probe = 15
+n_starts = 1
+n_assignments = 4
+n_searched = 16
 [[methods]]
 kind = "joint"
 n_samples = 60
