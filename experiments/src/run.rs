@@ -74,20 +74,12 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     } = load(config_path, options)?;
     let out = options.results_root.join(&config.name);
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_text(
-        &out.join("config.toml"),
-        &toml::to_string_pretty(&plan.resolved(&config))?,
-    )?;
     let progress = Progress::new(options.quiet);
     let mut stages: Vec<(String, f64)> = Vec::new();
 
     let started = Instant::now();
     let shapes = shapes(&config, data_dir.as_deref(), &cache, &progress)?;
     stages.push(("dataset".into(), started.elapsed().as_secs_f64()));
-    write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
-    if shapes.iter().any(|s| s.welded) {
-        write_text(&out.join("welds.csv"), &welds_csv(&shapes))?;
-    }
 
     // A method that fails (a shape it cannot describe, say) is reported and skipped: the other
     // methods' results are still written, and finished work stays in the cache. A method that
@@ -100,10 +92,11 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         work: options.merge_of.map_or(Work::Whole, Work::Merge),
     };
     let (outcomes, _) = methods::run_all(&plan, &context);
+    if let Some(count) = options.merge_of {
+        refuse_unfinished_merge(count, &plan, &outcomes, &out, config_path, options)?;
+    }
     let mut results = Vec::new();
     let mut failures: Vec<(String, String)> = Vec::new();
-    // The merge of a sharded run: the shards that have not finished their pairs.
-    let mut unfinished: Vec<usize> = Vec::new();
     for (method, outcome) in plan.methods.iter().zip(outcomes) {
         match outcome.and_then(|computed| {
             finish_method(
@@ -120,14 +113,20 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
                 results.push(result);
             }
             Err(e) => {
-                if let Some(u) = e.downcast_ref::<shard::Unfinished>() {
-                    unfinished.extend(&u.shards);
-                }
                 let reason = format!("{e:#}");
                 eprintln!("method {} failed: {reason}", method.name());
                 failures.push((method.name().to_string(), reason));
             }
         }
+    }
+
+    write_text(
+        &out.join("config.toml"),
+        &toml::to_string_pretty(&plan.resolved(&config))?,
+    )?;
+    write_text(&out.join("shapes.csv"), &shapes_csv(&shapes))?;
+    if shapes.iter().any(|s| s.welded) {
+        write_text(&out.join("welds.csv"), &welds_csv(&shapes))?;
     }
 
     let started = Instant::now();
@@ -209,44 +208,71 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     )?;
     if !failures.is_empty() {
         let names: Vec<&str> = failures.iter().map(|(n, _)| n.as_str()).collect();
-        unfinished.sort_unstable();
-        unfinished.dedup();
-        let rerun = match options.merge_of {
-            Some(count) if !unfinished.is_empty() => {
-                let script = out.join("slurm").join("pairs.sbatch");
-                let slurm = if script.exists() {
-                    // Array task k with offset 0 is shard k + 1.
-                    let indices: Vec<usize> = unfinished.iter().map(|k| k - 1).collect();
-                    format!(
-                        " or under Slurm with `sbatch --array={} --export=ALL,TISIM_SHARD_OFFSET=0 {}` (indices from the cluster's MaxArraySize up need the offset instead)",
-                        indices
-                            .iter()
-                            .map(usize::to_string)
-                            .collect::<Vec<_>>()
-                            .join(","),
-                        script.display()
-                    )
-                } else {
-                    String::new()
-                };
-                format!(
-                    "; shards {} of {count} have not finished: rerun each with `tisim run {} --results {} --shard K/{count}`{slurm}, then merge again",
-                    shard::list(&unfinished),
-                    config_path.display(),
-                    options.results_root.display()
-                )
-            }
-            _ => String::new(),
+        let others = if results.is_empty() {
+            format!("its report is in {}", out.display())
+        } else {
+            format!("the others' results are in {}", out.display())
         };
         bail!(
-            "{} of {} methods failed ({}); the others' results are in {}{rerun}",
+            "{} of {} methods failed ({}); {others}",
             failures.len(),
             config.methods.len(),
             names.join(", "),
-            out.display()
         );
     }
     Ok(out)
+}
+
+/// A merge writes the whole result or nothing: with shards of `count` unfinished, it names
+/// them and how to rerun them, and the results folder keeps what it held (a finished earlier
+/// run's files are not mixed with this one's).
+fn refuse_unfinished_merge(
+    count: usize,
+    plan: &Plan,
+    outcomes: &[Result<Computed>],
+    out: &Path,
+    config_path: &Path,
+    options: &RunOptions,
+) -> Result<()> {
+    let mut unfinished: Vec<usize> = outcomes
+        .iter()
+        .filter_map(|outcome| outcome.as_ref().err()?.downcast_ref::<shard::Unfinished>())
+        .flat_map(|u| u.shards.iter().copied())
+        .collect();
+    if unfinished.is_empty() {
+        return Ok(());
+    }
+    unfinished.sort_unstable();
+    unfinished.dedup();
+    let mut failed = Vec::new();
+    for (method, outcome) in plan.methods.iter().zip(outcomes) {
+        if let Err(e) = outcome {
+            eprintln!("method {} failed: {e:#}", method.name());
+            failed.push(method.name());
+        }
+    }
+    let script = out.join("slurm").join("pairs.sbatch");
+    let slurm = if script.exists() {
+        // Array task k with offset 0 is shard k + 1.
+        let indices: Vec<String> = unfinished.iter().map(|k| (k - 1).to_string()).collect();
+        format!(
+            " or under Slurm with `sbatch --array={} --export=ALL,TISIM_SHARD_OFFSET=0 {}` (indices from the cluster's MaxArraySize up need the offset instead)",
+            indices.join(","),
+            script.display()
+        )
+    } else {
+        String::new()
+    };
+    bail!(
+        "the merge wrote nothing to {}: {} of {} methods failed ({}); shards {} of {count} have not finished: rerun each with `tisim run {} --results {} --shard K/{count}`{slurm}, then merge again",
+        out.display(),
+        failed.len(),
+        plan.methods.len(),
+        failed.join(", "),
+        shard::list(&unfinished),
+        config_path.display(),
+        options.results_root.display()
+    )
 }
 
 /// The data set of a run: at least two shapes.

@@ -181,6 +181,68 @@ fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
     }
 }
 
+/// The cache folders a run of `EVERY_KIND` leaves, other than shape descriptions.
+const NOT_DESCRIPTIONS: [&str; 5] = [
+    "pairs",
+    "pairs-index",
+    "pairs-shapes",
+    "weld",
+    "weld-shortening",
+];
+
+fn cache_folders(cache: &Path) -> Vec<String> {
+    let mut folders: Vec<String> = std::fs::read_dir(cache)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    folders.sort();
+    folders
+}
+
+/// A merge describes no shape: one that lacks pairs names the shards before describing
+/// anything and writes no file, and one whose pairs are all there reads no description (on
+/// the paper's set, the GMDS models alone are 8 MB a shape).
+#[test]
+fn a_merge_describes_nothing_and_a_refused_one_writes_nothing() {
+    let dir = temp_dir("shards", "descriptions");
+    std::fs::write(dir.join("c.toml"), EVERY_KIND).unwrap();
+    let merge = ["merge", "c.toml", "--tasks", "3", "--results", "r", "-q"];
+    let refused = output(&dir, &merge);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        stderr.contains("the merge wrote nothing")
+            && stderr.contains("shards 1, 2, 3 of 3 have not finished"),
+        "{stderr}"
+    );
+    let folder = dir.join("r/every-kind");
+    assert!(
+        !folder.exists() || std::fs::read_dir(&folder).unwrap().next().is_none(),
+        "a refused merge wrote to {}",
+        folder.display()
+    );
+    let cache = dir.join("r/cache");
+    assert_eq!(
+        cache_folders(&cache),
+        ["weld", "weld-shortening"],
+        "described shapes"
+    );
+
+    run_ok(&dir, &["run", "c.toml", "--results", "r", "-q"]);
+    let whole = distance_files(&dir.join("r/every-kind"));
+    let descriptions: Vec<String> = cache_folders(&cache)
+        .into_iter()
+        .filter(|f| !NOT_DESCRIPTIONS.contains(&f.as_str()))
+        .collect();
+    assert!(descriptions.len() >= 5, "{descriptions:?}");
+    for folder in &descriptions {
+        std::fs::remove_dir_all(cache.join(folder)).unwrap();
+    }
+    run_ok(&dir, &merge);
+    assert_eq!(distance_files(&dir.join("r/every-kind")), whole);
+    assert_eq!(cache_folders(&cache), NOT_DESCRIPTIONS, "described shapes");
+}
+
 #[test]
 fn shard_specs_are_checked_and_an_empty_shard_says_so() {
     let dir = temp_dir("shards", "specs");

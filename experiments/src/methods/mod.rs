@@ -414,13 +414,6 @@ fn describe_one<M: Method>(method: &M, shape: &Shape, cache: &Cache) -> Result<M
 fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Result<Computed> {
     let name = method.name();
     let started = Instant::now();
-    let descriptions = match context.work {
-        Work::Status => Vec::new(),
-        _ => describe_all(method, context)?,
-    };
-    let describe_seconds = started.elapsed().as_secs_f64();
-
-    let started = Instant::now();
     let shapes = context.shapes;
     let n = shapes.len();
     let symmetric = method.is_symmetric();
@@ -442,20 +435,24 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     let run_key = sha256_hex(key.as_bytes());
     let hashes: Vec<String> = shapes.iter().map(|s| s.hash.clone()).collect();
     let total = Pairs::all(n, symmetric).list.len();
-    let finish = |records: PairRecords<M::Record>, pairs: PairCounts| Computed {
-        directed: records.directed_matrix_by(|r| method.distance(r)),
-        non_converged: records.non_converged(),
-        records: Arc::new(records),
-        run_key: run_key.clone(),
-        pair_identity: pair_identity.clone(),
-        describe_seconds,
-        compare_seconds: started.elapsed().as_secs_f64(),
-        pairs,
-    };
+    let finish =
+        |records: PairRecords<M::Record>, pairs: PairCounts, describe_seconds: f64| Computed {
+            directed: records.directed_matrix_by(|r| method.distance(r)),
+            non_converged: records.non_converged(),
+            records: Arc::new(records),
+            run_key: run_key.clone(),
+            pair_identity: pair_identity.clone(),
+            describe_seconds,
+            compare_seconds: started.elapsed().as_secs_f64() - describe_seconds,
+            pairs,
+        };
     if let Work::Describe(_) = context.work {
+        describe_all(method, context)?;
+        let seconds = started.elapsed().as_secs_f64();
         return Ok(finish(
             PairRecords::empty(n, symmetric),
             PairCounts::default(),
+            seconds,
         ));
     }
     let cached = context.cache.get("pairs", &run_key, |bytes| {
@@ -475,7 +472,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         };
         // Also for entries read back, so that entries written before the library are indexed.
         pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
-        return Ok(finish(records, counts));
+        return Ok(finish(records, counts, 0.0));
     }
     let mut known = pair_library::recall::<M::Record>(
         context.cache,
@@ -510,7 +507,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
                 resumed: checkpointed,
                 ..PairCounts::default()
             };
-            return Ok(finish(PairRecords::empty(n, symmetric), counts));
+            return Ok(finish(PairRecords::empty(n, symmetric), counts, 0.0));
         }
         Work::Merge(count) => {
             let mut unfinished: Vec<usize> = pairs
@@ -535,6 +532,16 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         }
         _ => {}
     }
+    // The shapes are described (or their descriptions read back) only if a pair is left to
+    // compare: a run or merge whose pairs are all known reads none of them, and a merge that
+    // lacks pairs says so before describing anything.
+    let describing = Instant::now();
+    let descriptions = if pairs.list.iter().any(|pair| !known.contains_key(pair)) {
+        describe_all(method, context)?
+    } else {
+        Vec::new()
+    };
+    let describe_seconds = describing.elapsed().as_secs_f64();
     let checkpoint = match shard {
         Some(shard) => shard::checkpoint(context.cache, &run_key, shard),
         None => context.out.join("partial").join(format!("{name}.pairs")),
@@ -575,7 +582,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         from_shards,
         from_cache: 0,
     };
-    Ok(finish(run.records, counts))
+    Ok(finish(run.records, counts, describe_seconds))
 }
 
 /// `work()`, with a panic inside it (a bug in tisim or a library it uses, on rayon's workers
