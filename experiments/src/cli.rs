@@ -37,6 +37,10 @@ enum Command {
         /// each shape is described once).
         #[arg(long, requires = "shard")]
         describe_only: bool,
+        /// Only build the data set (read, repair and weld the shapes), leaving it in the cache:
+        /// the first stage of a sharded run, so that no shard welds a shape again.
+        #[arg(long, conflicts_with = "shard")]
+        dataset_only: bool,
         /// No progress bars.
         #[arg(long, short)]
         quiet: bool,
@@ -177,10 +181,15 @@ fn real_main() -> Result<ExitCode> {
             threads,
             shard,
             describe_only,
+            dataset_only,
             quiet,
         } => {
             set_threads(threads)?;
             let options = run_options(folders, quiet);
+            if dataset_only {
+                println!("{}", run::build_dataset(&config, &options)?);
+                return Ok(ExitCode::SUCCESS);
+            }
             if let Some(shard) = shard {
                 let shard: shard::Shard = shard.parse()?;
                 println!(

@@ -299,6 +299,31 @@ fn plan_key(plan: &Plan, config: &Config) -> Result<String> {
     ))
 }
 
+/// `tisim run CONFIG --dataset-only`: the data set built (its meshes and welds left in the
+/// cache) and nothing else. Returns what it did.
+pub fn build_dataset(config_path: &Path, options: &RunOptions) -> Result<String> {
+    let Loaded {
+        config,
+        data_dir,
+        cache,
+        ..
+    } = load(config_path, options)?;
+    let started = Instant::now();
+    let shapes = shapes(
+        &config,
+        data_dir.as_deref(),
+        &cache,
+        &Progress::new(options.quiet),
+    )?;
+    Ok(format!(
+        "data set of {}: {} shapes ({} welded) in {:.1} s, in the cache",
+        config.name,
+        shapes.len(),
+        shapes.iter().filter(|s| s.welded).count(),
+        started.elapsed().as_secs_f64()
+    ))
+}
+
 /// `tisim run CONFIG --shard K/N`: the pairs shard K of N owns, of every method in dependency
 /// order (with `describe_only`, the descriptions of the shapes it owns), left in the cache for
 /// the merge. Returns what it did, one line a method.

@@ -1,9 +1,11 @@
-//! `tisim slurm CONFIG --tasks N`: a sharded run as Slurm jobs. Three batch scripts go to
-//! `RESULTS/NAME/slurm/`: an array that describes the shapes (`--describe-only`), an array
-//! that computes the pairs (one task a shard), both of `N` tasks, and a merge job; with
-//! `--submit` they are submitted, each stage depending on the one before with `afterany` (a
-//! failed task does not leave the next stage pending forever: the merge checks completeness and
-//! names the shards to rerun).
+//! `tisim slurm CONFIG --tasks N`: a sharded run as Slurm jobs. Four batch scripts go to
+//! `RESULTS/NAME/slurm/`: a job that builds the data set (`--dataset-only`: reading and
+//! welding the shapes, which every task needs, once rather than in each task at the same
+//! time), an array that describes the shapes (`--describe-only`), an array that computes the
+//! pairs (one task a shard), both of `N` tasks, and a merge job; with `--submit` they are
+//! submitted, each stage depending on the one before with `afterany` (a failed task does not
+//! leave the next stage pending forever: a task builds what it finds missing, and the merge
+//! checks completeness and names the shards to rerun).
 //!
 //! Slurm caps an array's largest index (`MaxArraySize`, read from `scontrol show config`), so
 //! a stage of more tasks is several arrays, each told its first shard by `TISIM_SHARD_OFFSET`.
@@ -37,9 +39,14 @@ pub struct SlurmOptions {
     pub submit: bool,
 }
 
-/// The stages, in order (each one's script is `STAGE.sbatch`): the describe array, the pairs
-/// array and the merge.
-const STAGES: [&str; 3] = ["describe", "pairs", "merge"];
+/// The stages, in order (each one's script is `STAGE.sbatch`): the data set, the describe
+/// array, the pairs array and the merge.
+const STAGES: [&str; 4] = ["dataset", "describe", "pairs", "merge"];
+
+/// Whether a stage is an array of one task a shard (else a single job).
+fn is_array(stage: &str) -> bool {
+    matches!(stage, "describe" | "pairs")
+}
 
 /// Writes the scripts (and submits them with `submit`); what it did, as text.
 pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Result<String> {
@@ -85,6 +92,7 @@ pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Re
     let shard = ["--shard".to_string(), format!("\"$K/{}\"", options.tasks)];
     for stage in STAGES {
         let (command, extra): (&str, Vec<String>) = match stage {
+            "dataset" => ("run", vec!["--dataset-only".into()]),
             "describe" => ("run", [&shard[..], &["--describe-only".into()]].concat()),
             "pairs" => ("run", shard.to_vec()),
             _ => ("merge", vec!["--tasks".into(), options.tasks.to_string()]),
@@ -101,7 +109,7 @@ pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Re
     let submit_sh = submit_script(&dir, &chunks);
     write_atomic(&dir.join("submit.sh"), submit_sh.as_bytes())?;
     let mut text = format!(
-        "{} shards in {} array(s) a stage (MaxArraySize {max_array_size}); scripts in {}: describe.sbatch, pairs.sbatch, merge.sbatch, and submit.sh, which submits them in order\n",
+        "{} shards in {} array(s) a stage (MaxArraySize {max_array_size}); scripts in {}: dataset.sbatch, describe.sbatch, pairs.sbatch, merge.sbatch, and submit.sh, which submits them in order\n",
         options.tasks,
         chunks.len(),
         dir.display()
@@ -117,10 +125,10 @@ pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Re
     for stage in STAGES {
         let script = dir.join(format!("{stage}.sbatch"));
         let mut ids = Vec::new();
-        let arrays: Vec<Option<(usize, usize)>> = if stage == "merge" {
-            vec![None]
-        } else {
+        let arrays: Vec<Option<(usize, usize)>> = if is_array(stage) {
             chunks.iter().copied().map(Some).collect()
+        } else {
+            vec![None]
         };
         for array in arrays {
             let mut args = vec!["--parsable".to_string()];
@@ -168,7 +176,7 @@ fn batch_script(
     arguments: &[String],
     options: &SlurmOptions,
 ) -> String {
-    let array = stage != "merge";
+    let array = is_array(stage);
     let log = if array {
         format!("{stage}_%A_%a.out")
     } else {
@@ -211,8 +219,12 @@ fn batch_script(
 /// A shell script that submits the stages in order, as `--submit` does.
 fn submit_script(dir: &Path, chunks: &[(usize, usize)]) -> String {
     let mut text = String::from(
-        "#!/bin/bash\n# Submits the describe arrays, the pairs arrays after them and the merge after those (afterany: the merge names shards that failed).\nset -euo pipefail\nsubmit() { local id; id=$(sbatch --parsable \"$@\") || { echo \"sbatch $* failed\" >&2; exit 1; }; [ -n \"$id\" ] || { echo \"sbatch $* gave no job id\" >&2; exit 1; }; echo \"${id%%;*}\"; }\nafter=\n",
+        "#!/bin/bash\n# Submits the data set job, the describe arrays after it, the pairs arrays after them and the merge after those (afterany: the merge names shards that failed).\nset -euo pipefail\nsubmit() { local id; id=$(sbatch --parsable \"$@\") || { echo \"sbatch $* failed\" >&2; exit 1; }; [ -n \"$id\" ] || { echo \"sbatch $* gave no job id\" >&2; exit 1; }; echo \"${id%%;*}\"; }\n",
     );
+    let dataset = quoted(&dir.join("dataset.sbatch").display().to_string());
+    text.push_str(&format!(
+        "after=\":$(submit {dataset})\"\necho \"dataset: job ${{after#:}}\"\n"
+    ));
     for stage in ["describe", "pairs"] {
         let script = quoted(&dir.join(format!("{stage}.sbatch")).display().to_string());
         text.push_str("ids=\n");

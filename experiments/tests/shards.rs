@@ -287,6 +287,8 @@ n_poses = 2
 grid_step = 0.08
 [preprocess]
 components = "keep-largest"
+[welding]
+max_gap = 0.1
 [[methods]]
 kind = "icp"
 n_samples = 80
@@ -327,6 +329,18 @@ plots = false
         }
     }
     assert!(submit.contains("--dependency=afterany$after"), "{submit}");
+    let dataset = submit
+        .lines()
+        .position(|l| l.contains("dataset.sbatch"))
+        .unwrap();
+    let describe = submit
+        .lines()
+        .position(|l| l.contains("describe.sbatch"))
+        .unwrap();
+    assert!(
+        dataset < describe && !submit.lines().nth(dataset).unwrap().contains("--array"),
+        "the data set is one job, submitted first: {submit}"
+    );
 
     let bash = |script: &str, task: Option<(usize, usize)>| {
         let mut command = std::process::Command::new("bash");
@@ -347,6 +361,12 @@ plots = false
             String::from_utf8_lossy(&out.stderr)
         );
     };
+    // The data set job welds the shapes once; the tasks after it find the welds in the cache.
+    bash("dataset.sbatch", None);
+    let welds = std::fs::read_dir(dir.join("cluster/cache/weld"))
+        .unwrap()
+        .count();
+    assert!(welds > 0, "the data set job left no weld records");
     for stage in ["describe.sbatch", "pairs.sbatch"] {
         for task in [(0, 0), (0, 1), (2, 0), (2, 1), (4, 0)] {
             bash(stage, Some(task));
