@@ -8,8 +8,7 @@
 # byte for byte. `.ci/run` runs it. Exits non-zero, saying why, if any step fails.
 #
 # The config is experiments/tests/fixtures/every-kind.toml: every kind of method on the
-# generated world, in seconds (configs/default.toml, as CONFIG=configs/default.toml, checks the
-# same in about three minutes: 77 s for the local run, 101 s under Slurm).
+# generated world, in seconds (CONFIG=configs/default.toml checks the same in a few minutes).
 #
 # Environment: CONFIG, TASKS (shards, default 7), MAX_ARRAY_SIZE (default 3), KEEP=1 leaves the
 # daemons running and the work folder in place; INSTALL_ONLY=1 installs the packages and stops
