@@ -12,7 +12,9 @@
 #
 # Environment: CONFIG, TASKS (shards, default 7), MAX_ARRAY_SIZE (default 3), KEEP=1 leaves the
 # daemons running and the work folder in place; INSTALL_ONLY=1 installs the packages and stops
-# (`.ci/run` does that beside its build, since it is mostly waiting on the network).
+# (`.ci/run` does that beside its build, since it is mostly waiting on the network); TISIM_BIN
+# runs that tisim command instead of building one (`.ci/run` gives the test build's, since a
+# build would wait for the tests that run beside this check to release the target folder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TASKS=${TASKS:-7}
@@ -88,8 +90,13 @@ done
 [[ $state == idle* ]] || fail "the node is not idle after 60 s (state: '$state'; see /var/log/slurm/)"
 say "Slurm is up: $(scontrol show config | grep -E '^MaxArraySize')"
 
-cargo build --release --locked -p tisim -q || fail "cargo build"
-tisim=$PWD/target/release/tisim
+if [ -n "${TISIM_BIN:-}" ]; then
+    tisim=$TISIM_BIN
+    [ -x "$tisim" ] || fail "TISIM_BIN=$tisim is not an executable"
+else
+    cargo build --release --locked -p tisim -q || fail "cargo build"
+    tisim=$PWD/target/release/tisim
+fi
 work=$(mktemp -d /tmp/tisim-slurm-local.XXXXXX)
 cleanup() {
     if [ "${KEEP:-0}" != 1 ]; then
