@@ -3,8 +3,9 @@
 //! most every ten seconds with done/total, rate and ETA; nothing with `--quiet`.
 //!
 //! The ETA is the steps left at the stage's mean rate since it started (steps read back from a
-//! checkpoint or another run left out): the pairs of a stage are of one kind, so the mean of
-//! many is a better guide than the last few (`scripts/eta_check.py` measures it on a log).
+//! checkpoint, the cache or another run left out): the pairs of a stage are of one kind, so the
+//! mean of many is a better guide than the last few (`scripts/eta_check.py` measures it on a
+//! log).
 
 use std::io::IsTerminal;
 use std::sync::{Arc, Mutex};
@@ -181,7 +182,7 @@ impl Stage {
                 s.start_position = done;
                 if done > 0 {
                     eprintln!(
-                        "{}: {done} of {len} done before (a checkpoint or other runs), {} to go",
+                        "{}: {done} of {len} done before (read back from a checkpoint, the cache or other runs), {} to go",
                         s.name,
                         len - done.min(len)
                     );

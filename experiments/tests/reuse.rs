@@ -1,7 +1,8 @@
 //! Records reused across runs of other shape lists are what a cold run would compute: a run
 //! that lists the shapes in another order takes GMDS's records (each of which holds two
 //! embeddings, one per direction) from an earlier run, and a joint distance started from them
-//! must read each embedding the right way round.
+//! must read each embedding the right way round. A run that adds a shape reads the others'
+//! descriptions back before it describes the new one.
 
 mod common;
 
@@ -40,9 +41,18 @@ fn config(name: &str, shapes: &[&str], methods: &str) -> String {
 const GMDS: &str = "[[methods]]\nkind = \"gmds\"\nn_samples = 120\nn_probe = 20\n";
 const JOINT: &str = "[[methods]]\nkind = \"joint\"\nn_samples = 120\nn_probe = 20\nlambdas = [0.1, 1.0, 10.0]\ninit = [\"gmds\"]\n";
 
+/// Runs `config_file` quietly.
 fn run(config_file: &Path, results: &Path) {
+    run_with(config_file, results, &["-q"]);
+}
+
+/// Runs `config_file` with `flags` and returns its standard error (progress lines, since it is
+/// not a terminal).
+fn run_with(config_file: &Path, results: &Path, flags: &[&str]) -> String {
     let output = Command::new(env!("CARGO_BIN_EXE_tisim"))
-        .args(["run", "-q", "--results"])
+        .arg("run")
+        .args(flags)
+        .arg("--results")
         .arg(results)
         .arg("--data-dir")
         .arg(fixtures())
@@ -55,6 +65,7 @@ fn run(config_file: &Path, results: &Path) {
         config_file.display(),
         String::from_utf8_lossy(&output.stderr)
     );
+    String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
 #[test]
@@ -101,4 +112,28 @@ fn a_run_of_the_shapes_in_another_order_reuses_records_turned_round() {
             String::from_utf8_lossy(cold_bytes)
         );
     }
+}
+
+/// A run that adds a shape reads the others' descriptions back before it describes the new
+/// one, and says so, so that the describe stage's rate and ETA count only the shape it
+/// describes (read back among the others, they made a GMDS stage's ETA a third of its time).
+#[test]
+fn a_run_that_adds_a_shape_reads_back_the_others_descriptions_first() {
+    let dir = temp_dir("added");
+    let first = dir.join("first.toml");
+    let second = dir.join("second.toml");
+    std::fs::write(&first, config("first", &["blob0", "blob1", "bean0"], GMDS)).unwrap();
+    std::fs::write(
+        &second,
+        config("second", &["blob0", "blob1", "bean0", "bean1"], GMDS),
+    )
+    .unwrap();
+    let results = dir.join("results");
+    run(&first, &results);
+    let progress = run_with(&second, &results, &[]);
+    assert!(
+        progress.contains("gmds describe: 3 of 4 done before"),
+        "{progress}"
+    );
+    assert!(progress.contains("gmds describe: done, 4/4"), "{progress}");
 }

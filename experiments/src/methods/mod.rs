@@ -380,34 +380,73 @@ pub(crate) fn describe_all<M: Method>(
         "describing each shape (read back from the cache where it is there)",
         shapes.len(),
     );
-    let descriptions = shapes
+    // Everything the cache holds is read back first, so that the stage's rate and ETA count
+    // only the shapes described here: read back among the others, a partly warm cache (49 of
+    // the benchmark's 140 GMDS models) made the ETA a third of the time the stage took.
+    let mut descriptions: Vec<Option<M::Description>> = shapes
         .par_iter()
-        .map(|shape| {
-            let description = describe_one(method, shape, context.cache)
+        .map(|shape| read_description(method, shape, context.cache))
+        .collect();
+    let read_back = descriptions.iter().filter(|d| d.is_some()).count();
+    stage.set_length(shapes.len() as u64, read_back as u64);
+    let described = descriptions
+        .par_iter_mut()
+        .zip(shapes.par_iter())
+        .filter(|(description, _)| description.is_none())
+        .try_for_each(|(slot, shape)| -> Result<()> {
+            let description = describe_and_store(method, shape, context.cache)
                 .with_context(|| format!("{}: {}", method.name(), shape.name))?;
+            *slot = Some(description);
             stage.inc(1);
-            Ok(description)
-        })
-        .collect::<Result<Vec<_>>>();
+            Ok(())
+        });
     stage.finish();
+    described?;
     descriptions
+        .into_iter()
+        .collect::<Option<Vec<_>>>()
+        .context("a shape was neither read back nor described")
 }
 
 /// One shape's description, from the cache where it is there (and put there otherwise).
 fn describe_one<M: Method>(method: &M, shape: &Shape, cache: &Cache) -> Result<M::Description> {
-    let key = sha256_hex(format!("{}|{}", shape.hash, method.describe_key()).as_bytes());
-    let cached = cache.get(method.cache_kind(), &key, |bytes| {
-        let mut input = Decoder::new(bytes);
-        let description = method.decode_description(&mut input)?;
-        input.finish(description)
-    });
-    if let Some(description) = cached {
-        return Ok(description);
+    match read_description(method, shape, cache) {
+        Some(description) => Ok(description),
+        None => describe_and_store(method, shape, cache),
     }
+}
+
+fn description_key<M: Method>(method: &M, shape: &Shape) -> String {
+    sha256_hex(format!("{}|{}", shape.hash, method.describe_key()).as_bytes())
+}
+
+/// The shape's description if the cache holds a sound one.
+fn read_description<M: Method>(method: &M, shape: &Shape, cache: &Cache) -> Option<M::Description> {
+    cache.get(
+        method.cache_kind(),
+        &description_key(method, shape),
+        |bytes| {
+            let mut input = Decoder::new(bytes);
+            let description = method.decode_description(&mut input)?;
+            input.finish(description)
+        },
+    )
+}
+
+/// The shape's description, computed and put in the cache.
+fn describe_and_store<M: Method>(
+    method: &M,
+    shape: &Shape,
+    cache: &Cache,
+) -> Result<M::Description> {
     let description = no_panic(|| method.describe(shape, cache))?;
     let mut out = Encoder::new();
     method.encode_description(&description, &mut out);
-    cache.put(method.cache_kind(), &key, &out.finish())?;
+    cache.put(
+        method.cache_kind(),
+        &description_key(method, shape),
+        &out.finish(),
+    )?;
     Ok(description)
 }
 
