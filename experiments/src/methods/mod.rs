@@ -382,7 +382,7 @@ pub(crate) fn describe_all<M: Method>(
     );
     // Everything the cache holds is read back first, so that the stage's rate and ETA count
     // only the shapes described here: read back among the others, a partly warm cache (49 of
-    // the benchmark's 140 GMDS models) made the ETA a third of the time the stage took.
+    // the benchmark's 140 GMDS models) made the ETA a third of the time then left.
     let mut descriptions: Vec<Option<M::Description>> = shapes
         .par_iter()
         .map(|shape| read_description(method, shape, context.cache))
