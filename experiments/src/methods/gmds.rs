@@ -7,7 +7,8 @@ use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 use super::sampling::{
-    SAMPLED_SURFACE_KIND, SampledSurface, Sampling, SamplingKeys, SamplingRule, sampled_surface_key,
+    DistancesOn, SAMPLED_SURFACE_KIND, SampledSurface, Sampling, SamplingKeys, SamplingRule,
+    sampled_surface_key,
 };
 use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
 use crate::codec::{Decoder, Encoder};
@@ -33,6 +34,9 @@ struct Keys {
     /// The solver of the sampling and of the distances.
     #[serde(skip_serializing_if = "Option::is_none")]
     geodesic: Option<geodesic::GeodesicMethod>,
+    /// Where the distances between samples are measured: `"surface"` or `"sample-mesh"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    distances_on: Option<DistancesOn>,
     /// Probe points per shape (the paper: 100).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_probe: Option<usize>,
@@ -93,6 +97,7 @@ struct Keys {
 struct Gmds {
     name: String,
     sampling: geodesic::FarthestPointParams,
+    distances_on: DistancesOn,
     params: gmds::GmdsParams,
 }
 
@@ -149,6 +154,7 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
     Ok(Box::new(Gmds {
         name: name.to_string(),
         sampling,
+        distances_on: keys.distances_on.unwrap_or_default(),
         params,
     }))
 }
@@ -351,6 +357,7 @@ impl Method for Gmds {
             sampling: Some(SamplingRule::SampleMesh),
             n_samples: Some(self.sampling.n_samples),
             geodesic: Some(self.sampling.geodesic),
+            distances_on: Some(self.distances_on),
             n_probe: Some(p.n_probe),
             interpolation: Some(p.interpolation),
             norm: Some(p.norm),
@@ -375,7 +382,7 @@ impl Method for Gmds {
         SAMPLED_SURFACE_KIND
     }
     fn describe_key(&self) -> String {
-        sampled_surface_key(&self.sampling)
+        sampled_surface_key(&self.sampling, self.distances_on)
     }
     fn compare_key(&self) -> String {
         compare_key(&self.params)
@@ -389,7 +396,7 @@ impl Method for Gmds {
     }
     fn describe(&self, shape: &Shape, _cache: &Cache) -> Result<Self::Description> {
         shape.require_one_component()?;
-        let surface = SampledSurface::new(shape, &self.sampling);
+        let surface = SampledSurface::new(shape, &self.sampling, self.distances_on)?;
         let found = surface.samples.len();
         if found < self.params.n_probe {
             bail!(

@@ -189,19 +189,51 @@ pub struct SampledSurface {
 /// The cache kind of [`SampledSurface`] descriptions.
 pub const SAMPLED_SURFACE_KIND: &str = "sampled-surface";
 
-/// The cache key of a [`SampledSurface`] (besides the shape).
-pub fn sampled_surface_key(params: &geodesic::FarthestPointParams) -> String {
-    format!("sampled-surface v1 {}", params.sample_mesh_key())
+/// Where the distances between a shape's samples are measured (`distances_on`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DistancesOn {
+    /// On the full-resolution surface, by the `geodesic` solver (the default). These are the
+    /// shape's own geodesics, whatever its sampling: two meshings of one shape give the same
+    /// model up to the solver's error, and on a unit sphere they are within a fraction of the
+    /// sample mesh's error of great circles (`crates/geodesic/tests/sample_mesh_distances.rs`).
+    #[default]
+    Surface,
+    /// On the sample mesh X̂ itself, the paper's discretisation (section 4): the `geodesic`
+    /// solver on its triangles, joined across welds by the sample graph's edges
+    /// ([`geodesic::sample_mesh_distances`]). Coarser: an inscribed polyhedron of `n_samples`
+    /// vertices.
+    SampleMesh,
 }
 
-/// The [`SampledSurface`] of `params` for `shape` if a method of the same sampling has cached
-/// it (GMDS does), read back as [`describe_all`](super::describe_all) writes it.
+/// The cache key of a [`SampledSurface`] (besides the shape). The surface's key is that of
+/// before `distances_on` existed, so its entries stay valid.
+pub fn sampled_surface_key(params: &geodesic::FarthestPointParams, on: DistancesOn) -> String {
+    match on {
+        DistancesOn::Surface => format!("sampled-surface v1 {}", params.sample_mesh_key()),
+        DistancesOn::SampleMesh => format!(
+            "sampled-surface v1 distances-on=sample-mesh {}",
+            params.sample_mesh_key()
+        ),
+    }
+}
+
+/// The [`SampledSurface`] of `params` with its distances on the full surface for `shape`, if a
+/// method of the same sampling has cached it (GMDS does), read back as
+/// [`describe_all`](super::describe_all) writes it.
 pub fn cached_sampled_surface(
     shape: &Shape,
     params: &geodesic::FarthestPointParams,
     cache: &Cache,
 ) -> Option<SampledSurface> {
-    let key = sha256_hex(format!("{}|{}", shape.hash, sampled_surface_key(params)).as_bytes());
+    let key = sha256_hex(
+        format!(
+            "{}|{}",
+            shape.hash,
+            sampled_surface_key(params, DistancesOn::Surface)
+        )
+        .as_bytes(),
+    );
     cache.get(SAMPLED_SURFACE_KIND, &key, |bytes| {
         let mut input = Decoder::new(bytes);
         let surface = SampledSurface::decode(&mut input)?;
@@ -210,17 +242,38 @@ pub fn cached_sampled_surface(
 }
 
 impl SampledSurface {
-    /// The sample mesh of `params` and its distance matrix, by `params.geodesic` on the full
-    /// mesh.
-    pub fn new(shape: &Shape, params: &geodesic::FarthestPointParams) -> Self {
-        Self::of_mesh(&shape.mesh, params)
+    /// The sample mesh of `params` and its distance matrix, by `params.geodesic` where `on`
+    /// says. An error only on the sample mesh, when it is not a mesh or not connected.
+    pub fn new(
+        shape: &Shape,
+        params: &geodesic::FarthestPointParams,
+        on: DistancesOn,
+    ) -> Result<Self> {
+        match on {
+            DistancesOn::Surface => Ok(Self::of_mesh(&shape.mesh, params)),
+            DistancesOn::SampleMesh => {
+                let sample_mesh = params.sample_mesh(&shape.mesh);
+                let distances = geodesic::sample_mesh_distances(&sample_mesh, params.geodesic)
+                    .map_err(|e| {
+                        anyhow::anyhow!(
+                            "{e} (distances_on = \"sample-mesh\"; \"surface\" measures them on the full mesh)"
+                        )
+                    })?;
+                Ok(Self::of_parts(sample_mesh, distances))
+            }
+        }
     }
 
-    /// As [`SampledSurface::new`], for a mesh.
+    /// The sample mesh of `params` and its distance matrix, by `params.geodesic` on the full
+    /// mesh.
     pub fn of_mesh(mesh: &mesh::Mesh, params: &geodesic::FarthestPointParams) -> Self {
         let sample_mesh = params.sample_mesh(mesh);
         let solver = params.geodesic.solver(mesh);
         let distances = geodesic::sample_distance_matrix(solver.as_ref(), &sample_mesh.samples);
+        Self::of_parts(sample_mesh, distances)
+    }
+
+    fn of_parts(sample_mesh: geodesic::SampleMesh, distances: geodesic::SampleDistances) -> Self {
         Self {
             samples: sample_mesh.samples,
             positions: sample_mesh.positions,
