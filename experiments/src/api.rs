@@ -20,7 +20,7 @@ use crate::config::{MethodConfig, PreprocessConfig};
 use crate::dataset::Shape as DataShape;
 use crate::methods::{self, Plan, RunContext, Work};
 pub use crate::methods::{
-    GmdsRecord, GmdsShape, IcpRecord, JointPoint, JointRecord, Morph, SampledSurface,
+    DistancesOn, GmdsRecord, GmdsShape, IcpRecord, JointPoint, JointRecord, Morph, SampledSurface,
 };
 use crate::pairwise::Scalar;
 use crate::progress::Progress;
@@ -420,13 +420,15 @@ fn record_of<R: crate::pairwise::Record>(
     Some(wrap(records.get(0, 1)?.into_owned()))
 }
 
-/// The sample mesh of `n_samples` farthest-point samples and their geodesic distances, as
-/// every method on a sample mesh (GMDS, the joint distance) makes it.
+/// The sample mesh of `n_samples` farthest-point samples and their geodesic distances
+/// measured where `on` says, as every method on a sample mesh (GMDS, the joint distance) makes
+/// it.
 pub fn sampled_surface(
     mesh: &mesh::Mesh,
     params: &geodesic::FarthestPointParams,
-) -> SampledSurface {
-    SampledSurface::of_mesh(mesh, params)
+    on: DistancesOn,
+) -> Result<SampledSurface> {
+    SampledSurface::of_mesh_on(mesh, params, on)
 }
 
 /// Runs a config as `tisim run CONFIG --results RESULTS` does, and returns the results folder.

@@ -653,19 +653,32 @@ fn farthest_point_samples<'py>(
 
 /// The paper's sample mesh of `n_samples` farthest-point samples: `(samples, faces, D)`, the
 /// samples' vertex indices, the sample mesh's triangles over them, and their `(n, n)` geodesic
-/// distances on the full surface, as GMDS and the joint distance build them.
+/// distances, as GMDS and the joint distance build them: on the full surface
+/// (`distances_on="surface"`) or on the sample mesh itself (`"sample-mesh"`, the paper's).
 #[pyfunction]
-#[pyo3(signature = (vertices, faces, n_samples, geodesic="fast-marching"))]
+#[pyo3(signature = (vertices, faces, n_samples, geodesic="fast-marching", distances_on="surface"))]
 fn sample_mesh<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
     faces: &Bound<'py, PyAny>,
     n_samples: i64,
     geodesic: &str,
+    distances_on: &str,
 ) -> PyResult<(Ints<'py>, IntMatrix<'py>, FloatMatrix<'py>)> {
     let params = sampling_params(n_samples, geodesic)?;
+    let on = match distances_on {
+        "surface" => api::DistancesOn::Surface,
+        "sample-mesh" => api::DistancesOn::SampleMesh,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "distances_on = \"{other}\": expected surface or sample-mesh"
+            )));
+        }
+    };
     let m = mesh_arg(vertices, faces)?;
-    let surface = py.detach(|| api::sampled_surface(&m, &params));
+    let surface = py
+        .detach(|| api::sampled_surface(&m, &params, on))
+        .map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
     Ok((
         indices_array(py, &surface.samples),
         triangles_array(py, &surface.triangles),

@@ -58,6 +58,15 @@ def test_sampling_is_the_methods_sampling(sphere):
     # One field per sample, symmetrised by the mean.
     fields = tisim.geodesic_distances(v, f, samples)[:, samples]
     np.testing.assert_allclose(d, (fields + fields.T) / 2, rtol=1e-12, atol=1e-15)
+    # The paper's variant: the same samples and triangles, distances along the sample mesh,
+    # an inscribed polyhedron whose paths are shorter than the surface's on the whole.
+    same, same_triangles, on_mesh = tisim.sample_mesh(v, f, 50, distances_on="sample-mesh")
+    np.testing.assert_array_equal(same, samples)
+    np.testing.assert_array_equal(same_triangles, triangles)
+    np.testing.assert_array_equal(on_mesh, on_mesh.T)
+    assert on_mesh.sum() < d.sum()
+    with pytest.raises(ValueError, match="distances_on"):
+        tisim.sample_mesh(v, f, 50, distances_on="graph")
 
 
 @pytest.mark.parametrize(

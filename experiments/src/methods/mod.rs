@@ -21,7 +21,7 @@ pub use gmds::{GmdsRecord, GmdsShape};
 pub use icp::IcpRecord;
 pub(crate) use joint::{EPSILON, SCALAR_LAMBDA, is_swept};
 pub use joint::{JointPoint, JointRecord};
-pub use sampling::SampledSurface;
+pub use sampling::{DistancesOn, SampledSurface};
 
 use std::any::Any;
 use std::collections::hash_map::Entry;

@@ -249,10 +249,19 @@ impl SampledSurface {
         params: &geodesic::FarthestPointParams,
         on: DistancesOn,
     ) -> Result<Self> {
+        Self::of_mesh_on(&shape.mesh, params, on)
+    }
+
+    /// As [`SampledSurface::new`], for a mesh.
+    pub fn of_mesh_on(
+        mesh: &mesh::Mesh,
+        params: &geodesic::FarthestPointParams,
+        on: DistancesOn,
+    ) -> Result<Self> {
         match on {
-            DistancesOn::Surface => Ok(Self::of_mesh(&shape.mesh, params)),
+            DistancesOn::Surface => Ok(Self::of_mesh(mesh, params)),
             DistancesOn::SampleMesh => {
-                let sample_mesh = params.sample_mesh(&shape.mesh);
+                let sample_mesh = params.sample_mesh(mesh);
                 let distances = geodesic::sample_mesh_distances(&sample_mesh, params.geodesic)
                     .map_err(|e| {
                         anyhow::anyhow!(
