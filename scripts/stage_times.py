@@ -6,6 +6,7 @@ A run that read its pairs from the cache or from another run's records computed 
 time per pair is then blank: read the figures from the manifest of the run that computed them.
 
     python3 scripts/stage_times.py results/paper-sweeps-area [--cores 2]
+    python3 scripts/stage_times.py results/paper-sweeps-area/manifest-cold.json
 """
 import argparse
 import json
@@ -14,10 +15,13 @@ import pathlib
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=pathlib.Path, help="a results folder (holds manifest.json)")
+    parser.add_argument(
+        "run", type=pathlib.Path, help="a results folder (holds manifest.json), or a manifest"
+    )
     parser.add_argument("--cores", type=int, default=2, help="cores the run used (default 2)")
     args = parser.parse_args()
-    manifest = json.loads((args.run / "manifest.json").read_text())
+    path = args.run / "manifest.json" if args.run.is_dir() else args.run
+    manifest = json.loads(path.read_text())
     seconds = {s["stage"]: s["seconds"] for s in manifest["stages_seconds"]}
     print(f"| method | describe (s) | compare (s) | pairs computed | s per pair | s per pair x {args.cores} cores |")
     print("|---|---:|---:|---:|---:|---:|")

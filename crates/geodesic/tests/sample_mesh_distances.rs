@@ -1,6 +1,8 @@
 //! Distances measured on the sample mesh itself (the paper's discretisation) against great
 //! circles on a sphere, against Dijkstra on the same sample graph, and across a welded bridge.
 
+#![allow(clippy::print_stderr)]
+
 use geodesic::{
     FastMarching, FirstSample, GeodesicMethod, SampleMesh, sample_distance_matrix,
     sample_mesh_distances,
@@ -55,6 +57,9 @@ fn on_a_sphere_the_sample_mesh_is_an_inscribed_polyhedron() {
     // reason tisim measures them there by default.
     let on_surface = sample_distance_matrix(&solver, &samples.samples);
     let (surface_mean, _) = great_circle_errors(&samples, &on_surface.values);
+    eprintln!(
+        "mean relative error against great circles: sample mesh {mean:.4}, full surface {surface_mean:.4}"
+    );
     assert!(surface_mean < mean / 2.0, "{surface_mean} against {mean}");
     // Dijkstra's paths follow the same triangulation's edges: never shorter than its
     // geodesics (fast marching's small error apart).
