@@ -92,8 +92,8 @@ enum Command {
         #[arg(long)]
         submit: bool,
     },
-    /// How far a config's run is, from the cache alone: pairs done per method, and which
-    /// shards finished, failed or have not started.
+    /// How far a config's run is, from the cache and checkpoints alone: pairs done per method,
+    /// and which shards finished, failed or have not started.
     Status {
         /// The TOML config.
         config: PathBuf,

@@ -407,8 +407,8 @@ pub fn run_shard(
     outcome.with_context(|| format!("shard {shard}"))
 }
 
-/// `tisim status CONFIG`: per method, how many pairs the cache holds, and what became of each
-/// shard of every split of the config that ran here, from the cache alone.
+/// `tisim status CONFIG`: per method, how many pairs the cache and the checkpoints hold, and
+/// what became of each shard of every split of the config that ran here (no Slurm accounting).
 pub fn status(config_path: &Path, options: &RunOptions) -> Result<String> {
     let Loaded {
         config,
@@ -435,7 +435,7 @@ pub fn status(config_path: &Path, options: &RunOptions) -> Result<String> {
                     format!("{} of {} pairs: done", p.total, p.total)
                 } else {
                     format!(
-                        "{} of {} pairs in finished shards' records, {} in running or killed shards' checkpoints, {} from runs of other shape sets",
+                        "{} of {} pairs in finished shards' records, {} in the checkpoints of runs or shards that are running or were killed, {} from runs of other shape sets",
                         p.from_shards, p.total, p.resumed, p.from_other_sets
                     )
                 }

@@ -88,6 +88,17 @@ fn a_run_killed_twice_resumes_to_the_same_files() {
     );
     let after_second = checkpoint_records(&checkpoint);
     assert!(after_second > after_first && after_second < total);
+    let status = tisim_command(&dir, &["status", "slow.toml", "--results", "killed"])
+        .output()
+        .unwrap();
+    let status = String::from_utf8_lossy(&status.stdout);
+    // The kill may tear the last line, which neither status nor the resume counts.
+    assert!(
+        [after_second, after_second - 1]
+            .iter()
+            .any(|k| status.contains(&format!(", {k} in the checkpoints of runs"))),
+        "status counts the killed run's checkpoint ({after_second} records):\n{status}"
+    );
 
     run_ok(&dir, &["run", "slow.toml", "--results", "killed", "-q"]);
     let killed = dir.join("killed/slow");

@@ -26,7 +26,7 @@ pub use sampling::{DistancesOn, SampledSurface};
 use std::any::Any;
 use std::collections::hash_map::Entry;
 use std::collections::{HashMap, HashSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -533,9 +533,10 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     }
     match context.work {
         Work::Status => {
-            let checkpointed = context
-                .cache
-                .files("checkpoints", &format!("{run_key}-"))
+            // The shards' checkpoints in the cache, and a plain run's in the results folder.
+            let mut checkpoints = context.cache.files("checkpoints", &format!("{run_key}-"));
+            checkpoints.push(plain_checkpoint(context.out, name));
+            let checkpointed = checkpoints
                 .iter()
                 .map(|path| pairwise::checkpointed::<M::Record>(path, &run_key, n))
                 .sum();
@@ -583,7 +584,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     let describe_seconds = describing.elapsed().as_secs_f64();
     let checkpoint = match shard {
         Some(shard) => shard::checkpoint(context.cache, &run_key, shard),
-        None => context.out.join("partial").join(format!("{name}.pairs")),
+        None => plain_checkpoint(context.out, name),
     };
     let what = if symmetric {
         "comparing each pair of shapes once (the distance is symmetric)"
@@ -622,6 +623,11 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         from_cache: 0,
     };
     Ok(finish(run.records, counts, describe_seconds))
+}
+
+/// Where a run that is not a shard checkpoints a method's pairs: in its results folder.
+fn plain_checkpoint(out: &Path, method: &str) -> PathBuf {
+    out.join("partial").join(format!("{method}.pairs"))
 }
 
 /// `work()`, with a panic inside it (a bug in tisim or a library it uses, on rayon's workers
