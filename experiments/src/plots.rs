@@ -94,12 +94,14 @@ fn render(stem: &Path, formats: &[String], size: (u32, u32), figure: &impl Figur
 }
 
 /// An RGB image as PNG bytes, by the `png` crate (plotters' own encoder would bring in the
-/// whole `image` crate for this one format).
+/// whole `image` crate for this one format). The adaptive row filter is `image`'s choice: the
+/// `png` crate's default (every row `Sub`) makes plots about three times larger.
 fn png_bytes(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
     let mut bytes = Vec::new();
     let mut encoder = png::Encoder::new(&mut bytes, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
     let mut writer = encoder.write_header()?;
     writer.write_image_data(rgb)?;
     writer.finish()?;
