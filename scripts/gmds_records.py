@@ -6,8 +6,13 @@ when the pairs' distances agree (a distance is the larger direction's).
 
     python3 scripts/gmds_records.py RESULTS FOLDER
 
+    python3 scripts/gmds_records.py RESULTS FOLDER --changed REVISION JOINT
+
 RESULTS is the --results folder (its cache/ is read), FOLDER a run's folder in it (its
-shapes.csv names the shapes). Every entry of cache/pairs/ that decodes as GMDS records of those
+shapes.csv names the shapes). With --changed, it lists instead the directed entries of
+FOLDER/distances/JOINT.directed.csv (a joint distance started from GMDS) that differ from
+REVISION's, each with whether its direction's embedding is the one that sets the pair's GMDS
+distance (the larger distortion) or not (where GMDS chooses among tied embeddings). Every entry of cache/pairs/ that decodes as GMDS records of those
 shapes is listed (one per GMDS method of the run), in the encoding of
 experiments/src/methods/gmds.rs (GmdsRecord) and experiments/src/pairwise.rs (PairRecords)."""
 import csv
@@ -63,20 +68,52 @@ def gmds_records(payload, n):
     return records
 
 
-def main():
-    results, folder = pathlib.Path(sys.argv[1]), sys.argv[2]
-    with open(results / folder / "shapes.csv") as f:
-        names = [row["name"] for row in csv.DictReader(f)]
+def all_gmds_records(results, n):
+    """Each cache entry that decodes as GMDS records of n shapes: (file name, records)."""
     for path in sorted((results / "cache" / "pairs").glob("*.bin")):
         data = path.read_bytes()
         if not data.startswith(MAGIC):
             continue
-        payload = data[len(MAGIC) + 8 + 32:]
         try:
-            records = gmds_records(payload, len(names))
+            yield path.name, gmds_records(data[len(MAGIC) + 8 + 32:], n)
         except (ValueError, struct.error):
             continue
-        print(f"{path.name}:")
+
+
+def changed_directions(results, folder, names, revision, joint):
+    from rerun_diff import at_revision, matrix
+
+    path = f"{results / folder}/distances/{joint}.directed.csv"
+    old_names, old = matrix(at_revision(revision, path))
+    with open(path) as f:
+        new_names, new = matrix(f.read())
+    if old_names != names or new_names != names:
+        sys.exit(f"{path}: the shapes differ from {revision}'s or from shapes.csv")
+    index = {name: k for k, name in enumerate(names)}
+    changed = [(p, m) for p in names for m in names if old[p][m] != new[p][m]]
+    for entry, records in all_gmds_records(results, len(names)):
+        setting = 0
+        print(f"{entry}: {len(changed)} directed entries of {joint} changed against {revision}")
+        print("probe → model | before | after | the direction's distortion | the other's | sets the distance")
+        for p, m in changed:
+            i, j = index[p], index[m]
+            _, forward, backward, _ = records[(min(i, j), max(i, j))]
+            own, other = (forward, backward) if i < j else (backward, forward)
+            sets = own[0] >= other[0]
+            setting += sets
+            print(f"{p} → {m} | {old[p][m]:.6g} | {new[p][m]:.6g} | {own[0]:.6g} | {other[0]:.6g} | {'yes' if sets else 'no'}")
+        print(f"{setting} of {len(changed)} set their pair's distance")
+
+
+def main():
+    results, folder = pathlib.Path(sys.argv[1]), sys.argv[2]
+    with open(results / folder / "shapes.csv") as f:
+        names = [row["name"] for row in csv.DictReader(f)]
+    if sys.argv[3:4] == ["--changed"]:
+        changed_directions(results, folder, names, sys.argv[4], sys.argv[5])
+        return
+    for name, records in all_gmds_records(results, len(names)):
+        print(f"{name}:")
         print("pair | distance | cross | forward: distortion, sweeps, start | backward: the same")
         for (i, j), (value, forward, backward, cross) in records.items():
             show = lambda e: f"{e[0]:.6g}, {e[1]}, {e[2]}"
