@@ -299,6 +299,8 @@ pub fn build(
     let mut shapes: Vec<Shape> = pending
         .into_par_iter()
         .map(|p| -> Result<Shape> {
+            // Whether the mesh was read back from the cache: left out of the stage's rate.
+            let mut read_back = false;
             let (raw, source, input_hash, repairs) = match p.source {
                 Source::File(path) => {
                     let bytes = std::fs::read(&path)
@@ -306,7 +308,10 @@ pub fn build(
                     let input_hash = sha256_hex(&bytes);
                     let key = sha256_hex(format!("{input_hash}|{repair:?}").as_bytes());
                     let (m, summary) = match cache.get("mesh", &key, mesh_from_bytes) {
-                        Some(cached) => cached,
+                        Some(cached) => {
+                            read_back = true;
+                            cached
+                        }
                         None => {
                             let format = mesh::MeshFormat::from_path(&path)?;
                             let at = mesh::Location::file(&path);
@@ -340,7 +345,11 @@ pub fn build(
             };
             let (mesh, normalization_factor) = raw.normalized(normalization);
             let scale_factor = p.scale * normalization_factor;
-            bar.inc(1);
+            if read_back {
+                bar.inc_read_back(1);
+            } else {
+                bar.inc(1);
+            }
             Ok(Shape {
                 name: p.name,
                 class: p.class,
@@ -389,9 +398,13 @@ pub fn build(
         let variants: Vec<Option<Shape>> = to_weld
             .par_iter()
             .map(|s| {
-                let variant = welded_variant(s, welding, cache);
-                bar.inc(1);
-                variant
+                let (variant, read_back) = welded_variant(s, welding, cache)?;
+                if read_back {
+                    bar.inc_read_back(1);
+                } else {
+                    bar.inc(1);
+                }
+                Ok(variant)
             })
             .collect::<Result<_>>()?;
         bar.finish();
@@ -400,12 +413,18 @@ pub fn build(
     Ok(shapes)
 }
 
-/// The welded variant of a shape, or `None` when the search finds no pair to weld.
-fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Result<Option<Shape>> {
+/// The welded variant of a shape, or `None` when the search finds no pair to weld; and whether
+/// its search and measurements were all read back from the cache.
+fn welded_variant(
+    shape: &Shape,
+    welding: &WeldingConfig,
+    cache: &Cache,
+) -> Result<(Option<Shape>, bool)> {
     let params = welding.params();
     // The search and its measurements are cached; the welded mesh is rebuilt from the pairs.
     let key = sha256_hex(format!("{}|{:?}|record v3", shape.hash, params).as_bytes());
     let n_vertices = shape.mesh.n_vertices();
+    let mut read_back = true;
     let record: WeldRecord = match cache.get("weld", &key, |bytes| {
         WeldRecord::decode(bytes).filter(|r| {
             r.pairs
@@ -415,6 +434,7 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
     }) {
         Some(record) => record,
         None => {
+            read_back = false;
             let (_, report) = datasets::weld(&shape.mesh, &params)
                 .with_context(|| format!("welding {}", shape.name))?;
             let record = WeldRecord {
@@ -429,13 +449,14 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
         }
     };
     if record.pairs.is_empty() {
-        return Ok(None);
+        return Ok((None, read_back));
     }
     let mesh = datasets::weld_pairs(&shape.mesh, &record.pairs)
         .with_context(|| format!("welding {}", shape.name))?;
     let hash = mesh_hash(&mesh);
-    let shortening = geodesic_shortening(shape, &mesh, &hash, welding, cache)?;
-    Ok(Some(Shape {
+    let (shortening, shortening_read_back) =
+        geodesic_shortening(shape, &mesh, &hash, welding, cache)?;
+    let variant = Shape {
         name: format!("{}-welded", shape.name),
         class: shape.class.clone(),
         welded: true,
@@ -448,17 +469,19 @@ fn welded_variant(shape: &Shape, welding: &WeldingConfig, cache: &Cache) -> Resu
         scale_factor: shape.scale_factor,
         welds: Some(record),
         shortening: Some(shortening),
-    }))
+    };
+    Ok((Some(variant), read_back && shortening_read_back))
 }
 
-/// The shortening report of `welded` (hash `welded_hash`), a welded variant of `shape`; cached.
+/// The shortening report of `welded` (hash `welded_hash`), a welded variant of `shape`, and
+/// whether it was read back from the cache.
 fn geodesic_shortening(
     shape: &Shape,
     welded: &mesh::Mesh,
     welded_hash: &str,
     welding: &WeldingConfig,
     cache: &Cache,
-) -> Result<datasets::GeodesicShortening> {
+) -> Result<(datasets::GeodesicShortening, bool)> {
     let method = welding.geodesic;
     let key = sha256_hex(
         format!(
@@ -469,12 +492,12 @@ fn geodesic_shortening(
         .as_bytes(),
     );
     if let Some(cached) = cache.get("weld-shortening", &key, decode_shortening) {
-        return Ok(cached);
+        return Ok((cached, true));
     }
     let shortening = datasets::geodesic_shortening(&shape.mesh, welded, SHORTENING_SOURCES, method)
         .with_context(|| format!("measuring the welds of {}", shape.name))?;
     cache.put("weld-shortening", &key, &encode_shortening(&shortening))?;
-    Ok(shortening)
+    Ok((shortening, false))
 }
 
 fn encode_shortening(s: &datasets::GeodesicShortening) -> Vec<u8> {

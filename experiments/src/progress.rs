@@ -163,6 +163,24 @@ impl Stage {
         }
     }
 
+    /// `n` more steps done by reading back what an earlier run computed (a cache hit found
+    /// only when the step is taken): counted as done, but left out of the rate and the ETA, as
+    /// the steps of `set_length` are.
+    pub fn inc_read_back(&self, n: u64) {
+        match self {
+            Stage::Hidden => {}
+            Stage::Bar(bar, first) => {
+                first.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+                bar.inc(n);
+            }
+            Stage::Lines(state) => {
+                let mut s = state.lock().expect("not poisoned");
+                s.start_position += n;
+                s.position += n;
+            }
+        }
+    }
+
     /// The number of steps, and how many of them were done before (a resumed stage).
     pub fn set_length(&self, len: u64, done: u64) {
         match self {
@@ -218,5 +236,31 @@ mod tests {
         assert_eq!(super::mean_eta(10.0, 0, 5), "unknown");
         assert_eq!(super::mean_eta(10.0, 5, 5), "10 s");
         assert_eq!(super::mean_eta(30.0, 10, 90), "4 min");
+    }
+
+    #[test]
+    fn steps_read_back_are_done_but_not_in_the_rate() {
+        use super::{LineState, Stage};
+        use std::time::{Duration, Instant};
+        let started = Instant::now();
+        let state = std::sync::Arc::new(std::sync::Mutex::new(LineState {
+            name: "load".into(),
+            started,
+            last_line: started,
+            start_position: 0,
+            position: 0,
+            len: 20,
+            finished: false,
+        }));
+        let stage = Stage::Lines(state.clone());
+        stage.inc_read_back(5);
+        stage.inc(5);
+        stage.inc_read_back(5);
+        let line = state
+            .lock()
+            .unwrap()
+            .line(started + Duration::from_secs(10));
+        // 5 computed in 10 s: 0.5 a second, and the 5 left take 10 s more.
+        assert_eq!(line, "load: 15/20 after 10 s (0.5/s, eta 10 s)");
     }
 }
