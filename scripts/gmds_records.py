@@ -13,7 +13,8 @@ shapes.csv names the shapes). With --changed, it lists instead the directed entr
 FOLDER/distances/JOINT.directed.csv (a joint distance started from GMDS) that differ from
 REVISION's, each with whether its direction's embedding is the one that sets the pair's GMDS
 distance (the larger distortion) or not (where GMDS chooses among tied embeddings). Every entry of cache/pairs/ that decodes as GMDS records of those
-shapes is listed (one per GMDS method of the run), in the encoding of
+shapes is listed (one per GMDS method of the run), named by the method of FOLDER/distances/
+whose matrix holds its distances, in the encoding of
 experiments/src/methods/gmds.rs (GmdsRecord) and experiments/src/pairwise.rs (PairRecords)."""
 import csv
 import pathlib
@@ -80,6 +81,25 @@ def all_gmds_records(results, n):
             continue
 
 
+def method_of(results, folder, names, records):
+    """The method of FOLDER/distances/ whose symmetric matrix holds these records' distances
+    (to 1e-12 relative: the CSV's decimal form), or a phrase saying none does."""
+    from rerun_diff import matrix
+
+    for path in sorted((results / folder / "distances").glob("*.csv")):
+        if path.name.endswith(".directed.csv"):
+            continue
+        file_names, values = matrix(path.read_text())
+        if file_names != names:
+            continue
+        if all(
+            abs(values[names[i]][names[j]] - value) <= 1e-12 * abs(value)
+            for (i, j), (value, *_) in records.items()
+        ):
+            return path.stem
+    return "no distance file of the folder"
+
+
 def changed_directions(results, folder, names, revision, joint):
     from rerun_diff import at_revision, matrix
 
@@ -93,7 +113,8 @@ def changed_directions(results, folder, names, revision, joint):
     changed = [(p, m) for p in names for m in names if old[p][m] != new[p][m]]
     for entry, records in all_gmds_records(results, len(names)):
         setting = 0
-        print(f"{entry}: {len(changed)} directed entries of {joint} changed against {revision}")
+        method = method_of(results, folder, names, records)
+        print(f"{entry} ({method}): {len(changed)} directed entries of {joint} changed against {revision}")
         print("probe → model | before | after | the direction's distortion | the other's | sets the distance")
         for p, m in changed:
             i, j = index[p], index[m]
@@ -113,7 +134,7 @@ def main():
         changed_directions(results, folder, names, sys.argv[4], sys.argv[5])
         return
     for name, records in all_gmds_records(results, len(names)):
-        print(f"{name}:")
+        print(f"{name} ({method_of(results, folder, names, records)}):")
         print("pair | distance | cross | forward: distortion, sweeps, start | backward: the same")
         for (i, j), (value, forward, backward, cross) in records.items():
             show = lambda e: f"{e[0]:.6g}, {e[1]}, {e[2]}"
