@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The wall time of scripts/reproduce.sh's runs on a cluster, estimated from measured costs.
 
-    scripts/cluster_estimate.py MANIFEST [CORES ...]
+    scripts/cluster_estimate.py MANIFEST [CORES ...] [--shared-once]
 
 MANIFEST is the manifest.json of a cold run on this machine that computed every pair of its
 ICP, GMDS and joint methods, on rayon's default 2 threads: for example the unsharded run of
@@ -14,8 +14,13 @@ shapes.csv), and costed as pairs x cost per pair, the joint distance scaled by i
 its number of lambdas, plus its shapes' describes once per config; every method is costed at the
 measured run's sampling (the paper's, for that config), whatever its own. D2 and Shape-DNA, whose
 pairs cost microseconds, and the pareto runs (a few pairs) are left out. Pairs that one config
-takes from another (the pair library) are counted again, so the sum is an upper bound; the wall
-time on C cores is the sum over C, which assumes at least C shards of even cost.
+takes from another (the pair library) are counted again, so the sum is an upper bound. With
+--shared-once, work that configs or methods share is counted once, in the first config of
+reproduce.sh's order that has it: a pair of a method's records is its two shapes by their
+meshes' SHA-256 (each results folder's manifest.json, as the cache keys them) under a method of
+the same settings (the keys that only read records left out), a joint start once whichever
+joint methods have it, and a shape's describe once per kind and sampling. The wall time on C
+cores is the sum over C, which assumes at least C shards of even cost.
 """
 
 import csv
@@ -84,21 +89,87 @@ def config_cost(config_path, costs, describe):
     return name, n, core_seconds
 
 
+# Keys that choose how a method reads its records, not what the records are (the run keys of
+# experiments/src/methods leave them out), a sweep's labels, and `init`, which a joint method
+# splits into starts.
+READING_KEYS = {"name", "symmetrize", "scalarization", "scalar_lambda", "epsilon", "sweep", "sweep_of", "init"}
+# The keys of a method's describe (its sample mesh or samples), by which two methods share it.
+DESCRIBE_KEYS = ("sampling", "n_samples", "geodesic", "distances_on")
+
+
+def identity(method):
+    return json.dumps({k: v for k, v in method.items() if k not in READING_KEYS}, sort_keys=True)
+
+
+def config_work(config_path, costs, describe):
+    """A config's work as {unit: core-seconds}: a unit is one pair of one method's records (the
+    shapes by their mesh's SHA-256, as the cache keys them) or one shape's describe, so that
+    two configs, or two methods of one, that share a unit count it once."""
+    name = tomllib.loads((ROOT / config_path).read_text())["name"]
+    folder = ROOT / "results" / name
+    resolved = tomllib.loads((folder / "config.toml").read_text())
+    shapes = [s["mesh_sha256"] for s in json.loads((folder / "manifest.json").read_text())["shapes"]]
+    methods = {m.get("name", m["kind"]): m for m in resolved["methods"]}
+    work = {}
+    for method in resolved["methods"]:
+        kind = method["kind"]
+        if kind not in KINDS:
+            continue
+        per_pair, measured_lambdas = costs[kind]
+        describe_key = json.dumps([kind] + [method.get(k) for k in DESCRIBE_KEYS])
+        for shape in shapes:
+            work[("describe", describe_key, shape)] = describe[kind]
+        if kind == "gmds":
+            for i, a in enumerate(shapes):
+                for b in shapes[i + 1 :]:
+                    work[(identity(method), min(a, b), max(a, b))] = per_pair
+            continue
+        if kind == "icp":
+            units = [(identity(method), per_pair)]
+        else:
+            # One frontier per start, keyed by the start method's own identity.
+            per_pair *= len(method.get("lambdas", [1.0])) / measured_lambdas
+            starts = method.get("init", ["identity"])
+            units = [
+                (identity(method) + " from " + (identity(methods[s]) if s in methods else s), per_pair)
+                for s in starts
+            ]
+        for unit, cost in units:
+            for a in shapes:
+                for b in shapes:
+                    if a != b:
+                        work[(unit, a, b)] = cost
+    return name, len(shapes), work
+
+
 def main():
-    if len(sys.argv) < 2:
+    args = sys.argv[1:]
+    once = "--shared-once" in args
+    args = [a for a in args if a != "--shared-once"]
+    if not args:
         sys.exit(__doc__)
-    cores = [int(c) for c in sys.argv[2:]] or [64, 256]
-    costs, describe = measured_costs(sys.argv[1])
+    cores = [int(c) for c in args[1:]] or [64, 256]
+    costs, describe = measured_costs(args[0])
     for kind in KINDS:
         per_pair, lambdas = costs[kind]
         extra = f" ({lambdas} lambdas, one start)" if kind == "joint" else ""
         print(f"{kind}: {per_pair:.2f} core-s a pair{extra}, {describe[kind]:.1f} core-s a shape described")
-    total = 0.0
+    total, done = 0.0, {}
     for config in reproduced_configs():
-        name, n, core_seconds = config_cost(config, costs, describe)
-        total += core_seconds
-        print(f"{name}: {n} shapes, {core_seconds / 3600:.1f} core-hours")
-    print(f"reproduce.sh: {total / 3600:.1f} core-hours at most (pairs shared between configs counted again)")
+        if once:
+            name, n, work = config_work(config, costs, describe)
+            new = sum(cost for unit, cost in work.items() if unit not in done)
+            done.update(work)
+            print(f"{name}: {n} shapes, {sum(work.values()) / 3600:.1f} core-hours, {new / 3600:.1f} of them not in the configs before it")
+        else:
+            name, n, core_seconds = config_cost(config, costs, describe)
+            total += core_seconds
+            print(f"{name}: {n} shapes, {core_seconds / 3600:.1f} core-hours")
+    if once:
+        total = sum(done.values())
+        print(f"reproduce.sh: {total / 3600:.1f} core-hours (work that configs or methods share counted once)")
+    else:
+        print(f"reproduce.sh: {total / 3600:.1f} core-hours at most (pairs shared between configs counted again)")
     for c in cores:
         print(f"  on {c} cores: {total / c / 3600:.2f} h ({total / c / 60:.0f} min)")
 
