@@ -120,9 +120,10 @@ def config_work(config_path, costs, describe):
         for shape in shapes:
             work[("describe", describe_key, shape)] = describe[kind]
         if kind == "gmds":
+            unit = identity(method)
             for i, a in enumerate(shapes):
                 for b in shapes[i + 1 :]:
-                    work[(identity(method), min(a, b), max(a, b))] = per_pair
+                    work[(unit, min(a, b), max(a, b))] = per_pair
             continue
         if kind == "icp":
             units = [(identity(method), per_pair)]
