@@ -1,26 +1,29 @@
 #!/usr/bin/env python3
 """The wall time of scripts/reproduce.sh's runs on a cluster, estimated from measured costs.
 
-    scripts/cluster_estimate.py MANIFEST [CORES ...] [--shared-once]
+    scripts/cluster_estimate.py MANIFEST [CORES ...]
 
 MANIFEST is the manifest.json of a cold run on this machine that computed every pair of its
-ICP, GMDS and joint methods, on rayon's default 2 threads: for example the unsharded run of
+ICP, GMDS and joint methods, on rayon's default 2 threads: for example
+results/paper-recognition-units/manifest.json after a cold run, or the unsharded run of
 `scripts/shard_overhead.sh configs/shard-overhead-area.toml N WORK`
 (WORK/whole/shard-overhead-area/manifest.json). From it: core-seconds per pair of each kind
 (2 x compare seconds / pairs computed; a joint method's pairs counted per start) and per shape
 of describing (2 x describe seconds / shapes). Each config that reproduce.sh runs is read from
 its committed results folder (results/NAME/config.toml, every default written out, and
-shapes.csv), and costed as pairs x cost per pair, the joint distance scaled by its starts and
-its number of lambdas, plus its shapes' describes once per config; every method is costed at the
-measured run's sampling (the paper's, for that config), whatever its own. D2 and Shape-DNA, whose
-pairs cost microseconds, and the pareto runs (a few pairs) are left out. Pairs that one config
-takes from another (the pair library) are counted again, so the sum is an upper bound. With
---shared-once, work that configs or methods share is counted once, in the first config of
-reproduce.sh's order that has it: a pair of a method's records is its two shapes by their
-meshes' SHA-256 (each results folder's manifest.json, as the cache keys them) under a method of
-the same settings (the keys that only read records left out), a joint start once whichever
-joint methods have it, and a shape's describe once per kind and sampling. The wall time on C
-cores is the sum over C, which assumes at least C shards of even cost.
+manifest.json), and costed as pairs x cost per pair, the joint distance scaled by its starts
+and its number of lambdas, plus its shapes' describes; every method is costed at the measured
+run's sampling (the paper's, for that config), whatever its own. D2 and Shape-DNA, whose pairs
+cost microseconds, and the pareto runs (a few pairs) are left out.
+
+Work that configs or methods share is counted once, in the first config of reproduce.sh's
+order that has it, as the cache and the pair library share it: a pair of a method's records is
+its two shapes by their meshes' SHA-256 (each results folder's manifest.json, as the cache
+keys them) under a method of the same settings (the keys that only read records left out), a
+joint start once whichever joint methods have it, and a shape's describe once per kind and
+sampling. The last line also gives the sum with each config's work counted in full, as if no
+config took work from another. The wall time on C cores is the sum over C, which assumes at
+least C shards of even cost.
 """
 
 import csv
@@ -60,33 +63,6 @@ def measured_costs(manifest_path):
 def reproduced_configs():
     text = (ROOT / "scripts" / "reproduce.sh").read_text()
     return re.findall(r"^tisim run (configs/\S+\.toml)", text, re.M)
-
-
-def config_cost(config_path, costs, describe):
-    name = tomllib.loads((ROOT / config_path).read_text())["name"]
-    folder = ROOT / "results" / name
-    resolved = tomllib.loads((folder / "config.toml").read_text())
-    with open(folder / "shapes.csv") as f:
-        n = sum(1 for _ in csv.DictReader(f))
-    core_seconds, kinds = 0.0, set()
-    for method in resolved["methods"]:
-        kind = method["kind"]
-        if kind not in KINDS:
-            continue
-        kinds.add(kind)
-        per_pair, measured_lambdas = costs[kind]
-        if kind == "gmds":
-            pairs = n * (n - 1) // 2
-        elif kind == "icp":
-            pairs = n * (n - 1)
-        else:
-            starts = len(method.get("init", ["identity"]))
-            lambdas = len(method.get("lambdas", [1.0]))
-            pairs = n * (n - 1) * starts
-            per_pair *= lambdas / measured_lambdas
-        core_seconds += pairs * per_pair
-    core_seconds += n * max((describe[k] for k in kinds), default=0.0)
-    return name, n, core_seconds
 
 
 # Keys that choose how a method reads its records, not what the records are (the run keys of
@@ -145,8 +121,6 @@ def config_work(config_path, costs, describe):
 
 def main():
     args = sys.argv[1:]
-    once = "--shared-once" in args
-    args = [a for a in args if a != "--shared-once"]
     if not args:
         sys.exit(__doc__)
     cores = [int(c) for c in args[1:]] or [64, 256]
@@ -155,22 +129,15 @@ def main():
         per_pair, lambdas = costs[kind]
         extra = f" ({lambdas} lambdas, one start)" if kind == "joint" else ""
         print(f"{kind}: {per_pair:.2f} core-s a pair{extra}, {describe[kind]:.1f} core-s a shape described")
-    total, done = 0.0, {}
+    alone, done = 0.0, {}
     for config in reproduced_configs():
-        if once:
-            name, n, work = config_work(config, costs, describe)
-            new = sum(cost for unit, cost in work.items() if unit not in done)
-            done.update(work)
-            print(f"{name}: {n} shapes, {sum(work.values()) / 3600:.1f} core-hours, {new / 3600:.1f} of them not in the configs before it")
-        else:
-            name, n, core_seconds = config_cost(config, costs, describe)
-            total += core_seconds
-            print(f"{name}: {n} shapes, {core_seconds / 3600:.1f} core-hours")
-    if once:
-        total = sum(done.values())
-        print(f"reproduce.sh: {total / 3600:.1f} core-hours (work that configs or methods share counted once)")
-    else:
-        print(f"reproduce.sh: {total / 3600:.1f} core-hours at most (pairs shared between configs counted again)")
+        name, n, work = config_work(config, costs, describe)
+        new = sum(cost for unit, cost in work.items() if unit not in done)
+        done.update(work)
+        alone += sum(work.values())
+        print(f"{name}: {n} shapes, {sum(work.values()) / 3600:.1f} core-hours, {new / 3600:.1f} of them not in the configs before it")
+    total = sum(done.values())
+    print(f"reproduce.sh: {total / 3600:.1f} core-hours ({alone / 3600:.1f} if no config took work from another)")
     for c in cores:
         print(f"  on {c} cores: {total / c / 3600:.2f} h ({total / c / 60:.0f} min)")
 
