@@ -9,7 +9,8 @@ results/paper-recognition-units/manifest.json after a cold run, or the unsharded
 `scripts/shard_overhead.sh configs/shard-overhead-area.toml N WORK`
 (WORK/whole/shard-overhead-area/manifest.json). From it: core-seconds per pair of each kind
 (2 x compare seconds / pairs computed; a joint method's pairs counted per start) and per shape
-of describing (2 x describe seconds / shapes). Each config that reproduce.sh runs is read from
+of describing (2 x describe seconds / shapes), the dearest where the run has several methods of
+a kind. Each config that reproduce.sh runs is read from
 its committed results folder (results/NAME/config.toml, every default written out, and
 manifest.json), and costed as pairs x cost per pair, the joint distance scaled by its starts
 and its number of lambdas, plus its shapes' describes; every method is costed at the measured
@@ -26,7 +27,6 @@ config took work from another. The wall time on C cores is the sum over C, which
 least C shards of even cost.
 """
 
-import csv
 import json
 import re
 import sys
@@ -51,9 +51,13 @@ def measured_costs(manifest_path):
         computed = method["pairs"]["computed"]
         if kind not in KINDS or computed == 0:
             continue
+        # Of several methods of a kind, the dearest per pair and lambda, and the dearest
+        # describe (a method whose describes were read back from another's costs nothing).
         lambdas = len(entries[name].get("lambdas", [1.0]))
-        costs[kind] = (2 * seconds[f"{name} compare"] / computed, lambdas)
-        describe[kind] = 2 * seconds[f"{name} describe"] / n_shapes
+        cost = (2 * seconds[f"{name} compare"] / computed, lambdas)
+        if kind not in costs or cost[0] / cost[1] > costs[kind][0] / costs[kind][1]:
+            costs[kind] = cost
+        describe[kind] = max(describe.get(kind, 0.0), 2 * seconds[f"{name} describe"] / n_shapes)
     missing = [k for k in KINDS if k not in costs]
     if missing:
         sys.exit(f"{manifest_path}: no computed pairs of {', '.join(missing)} (a cold run is needed)")
