@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(
     name = "tisim",
-    version,
+    version = crate::revision::LONG_VERSION,
     about = "Topology-invariant similarity of nonrigid shapes (Bronstein, Bronstein and Kimmel 2009)"
 )]
 struct Cli {

@@ -252,6 +252,24 @@ pub fn value_label(value: &toml::Value) -> Option<String> {
     }
 }
 
+/// Checks that every method's name (its `kind` where it has none, a sweep member's
+/// `NAME-VALUE`) and every sweep's name are plain names: they name the method's matrices,
+/// plots and checkpoints.
+pub fn check_method_names(methods: &[MethodConfig]) -> Result<()> {
+    for (k, entry) in methods.iter().enumerate() {
+        let key = match (&entry.name, &entry.sweep) {
+            (_, Some(sweep)) if !sweep.of.is_empty() => {
+                check_plain_name(&format!("methods[{k}].sweep_of"), &sweep.of)?;
+                format!("methods[{k}].name (the sweep of '{}')", sweep.of)
+            }
+            (Some(_), _) => format!("methods[{k}].name"),
+            (None, _) => format!("methods[{k}].kind (its name, as it has no `name`)"),
+        };
+        check_plain_name(&key, &entry.name())?;
+    }
+    Ok(())
+}
+
 /// Expands every sweep entry (`sweep = "KEY"` with a list for KEY) into one entry per value.
 fn expand_sweeps(methods: Vec<MethodConfig>) -> Result<Vec<MethodConfig>> {
     let mut expanded = Vec::with_capacity(methods.len());
@@ -276,11 +294,16 @@ fn expand_sweeps(methods: Vec<MethodConfig>) -> Result<Vec<MethodConfig>> {
                     sweep.key
                 )
             })?;
+            let name = format!("{base}-{label}");
+            check_plain_name(
+                &format!("methods[{k}].{} = {value} (as in '{name}')", sweep.key),
+                &name,
+            )?;
             let mut keys = entry.keys.clone();
             keys.insert(sweep.key.clone(), value);
             expanded.push(MethodConfig {
                 kind: entry.kind.clone(),
-                name: Some(format!("{base}-{label}")),
+                name: Some(name),
                 keys,
                 sweep: Some(SweepMember {
                     of: base.clone(),
@@ -431,9 +454,7 @@ impl Config {
 
     /// Checks values that the types alone do not.
     pub fn check(&self) -> Result<()> {
-        if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
-            bail!("name = {:?}: must be a plain folder name", self.name);
-        }
+        check_plain_name("name", &self.name)?;
         if self.methods.is_empty() {
             bail!("methods: at least one [[methods]] entry is needed");
         }
@@ -476,6 +497,13 @@ impl Config {
                     );
                 }
                 for (k, source) in d.sources.iter().enumerate() {
+                    // A prefix is part of each shape's name, which names `tisim pareto`'s files.
+                    if !source.name_prefix.is_empty() {
+                        check_plain_name(
+                            &format!("dataset.sources[{k}].name_prefix"),
+                            &source.name_prefix,
+                        )?;
+                    }
                     if !(source.scale.is_finite() && source.scale > 0.0) {
                         bail!(
                             "dataset.sources[{k}].scale = {}: expected a factor > 0",
@@ -520,6 +548,51 @@ impl Config {
     }
 }
 
+/// The longest plain name, in bytes: outputs add to a name (`heatmap-NAME.png`,
+/// `partial/NAME[START].pairs` with a start's name inside), and most file systems cap one path
+/// component at 255 bytes.
+pub const MAX_NAME_BYTES: usize = 100;
+
+/// Checks that `value`, given for `key` (a config key or a command-line option), is a plain
+/// name: one path component that names the same file on Linux, macOS and Windows. Every name
+/// that becomes part of an output's path passes here, so that no output lands outside its
+/// results folder and the folder can be copied to any machine as it is.
+pub fn check_plain_name(key: &str, value: &str) -> Result<()> {
+    const WINDOWS_RESERVED: [&str; 4] = ["con", "prn", "aux", "nul"];
+    let stem = value
+        .split('.')
+        .next()
+        .unwrap_or_default()
+        .to_ascii_lowercase();
+    let device = WINDOWS_RESERVED.contains(&stem.as_str())
+        || ((stem.starts_with("com") || stem.starts_with("lpt"))
+            && stem.len() == 4
+            && stem.as_bytes()[3].is_ascii_digit());
+    let problem = if value.is_empty() {
+        Some("it is empty".to_string())
+    } else if let Some(c) = value.chars().find(|&c| {
+        c.is_control() || matches!(c, '/' | '\\' | '<' | '>' | ':' | '"' | '|' | '?' | '*')
+    }) {
+        Some(format!("it holds {c:?}"))
+    } else if value.starts_with('.') {
+        Some("it starts with '.'".into())
+    } else if value.ends_with(['.', ' ']) {
+        Some("it ends with '.' or a space".into())
+    } else if value.len() > MAX_NAME_BYTES {
+        Some(format!("it is {} bytes long", value.len()))
+    } else if device {
+        Some("it is a device name on Windows".into())
+    } else {
+        None
+    };
+    match problem {
+        None => Ok(()),
+        Some(problem) => bail!(
+            "{key} = {value:?}: must be a plain name, since it names files and folders ({problem}; a plain name is at most {MAX_NAME_BYTES} bytes, without '/', '\\', '<', '>', ':', '\"', '|', '?', '*' or control characters, and neither starts with '.' nor ends with '.' or a space)"
+        ),
+    }
+}
+
 /// Shell-style matching of `*` and `?` against a whole name.
 pub fn glob_match(pattern: &str, name: &str) -> bool {
     let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
@@ -551,5 +624,48 @@ pub fn class_from_stem(stem: &str) -> String {
         stem.to_string()
     } else {
         trimmed.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_names_are_one_portable_path_component() {
+        for name in [
+            "gmds",
+            "joint-from-icp",
+            "gh-v3",
+            "d2-0.01",
+            "joint[icp]",
+            "δ-1",
+        ] {
+            assert!(check_plain_name("name", name).is_ok(), "{name}");
+        }
+        let too_long = "x".repeat(MAX_NAME_BYTES + 1);
+        for (name, problem) in [
+            ("", "empty"),
+            ("..", "starts with '.'"),
+            (".hidden", "starts with '.'"),
+            ("../../x", "'/'"),
+            ("a\\b", "'\\\\'"),
+            ("c:", "':'"),
+            ("a\nb", "'\\n'"),
+            ("trailing.", "ends with"),
+            ("trailing ", "ends with"),
+            ("NUL", "device"),
+            ("com1.csv", "device"),
+            (too_long.as_str(), "bytes long"),
+        ] {
+            let error = check_plain_name("methods[2].name", name)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                error.starts_with("methods[2].name = ") && error.contains(problem),
+                "{name:?}: {error}"
+            );
+        }
+        assert!(check_plain_name("name", "common").is_ok(), "not a device");
     }
 }

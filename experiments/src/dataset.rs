@@ -31,7 +31,8 @@ pub struct Shape {
     pub n_components: usize,
     /// Hash of `mesh`: the key of everything computed from it.
     pub hash: String,
-    /// Where it came from: a file path, `generated`, or `weld of NAME`.
+    /// Where it came from: a file's path relative to the data directory, `generated`, or
+    /// `weld of NAME`.
     pub source: String,
     /// Hash of the input file's bytes (or of the generated mesh).
     pub input_hash: String,
@@ -133,7 +134,13 @@ struct Pending {
 }
 
 enum Source {
-    File(PathBuf),
+    /// A file: where it is on this machine, and its path relative to the data directory (with
+    /// `/` between folders), the one that `shapes.csv` and the manifest record, so that a
+    /// results folder names its inputs the same way wherever it was computed.
+    File {
+        path: PathBuf,
+        relative: String,
+    },
     Generated(mesh::Mesh),
 }
 
@@ -155,10 +162,21 @@ fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
             let sources = &config.dataset.sources;
             let data_dir = data_dir.expect("checked by the caller");
             for (k, source) in sources.iter().enumerate() {
+                if Path::new(&source.glob).has_root() || source.glob.contains('\\') {
+                    bail!(
+                        "dataset.sources[{k}].glob = {:?}: must be relative to the data directory, with '/' between folders (set data_dir or $TISIM_DATA_DIR to the folder the files are under)",
+                        source.glob
+                    );
+                }
                 let (folder, pattern) = match source.glob.rsplit_once('/') {
-                    Some((folder, pattern)) => (data_dir.join(folder), pattern),
-                    None => (data_dir.to_path_buf(), source.glob.as_str()),
+                    Some((folder, pattern)) => (Some(folder), pattern),
+                    None => (None, source.glob.as_str()),
                 };
+                let relative = |file_name: &str| match folder {
+                    Some(folder) => format!("{folder}/{file_name}"),
+                    None => file_name.to_string(),
+                };
+                let folder = folder.map_or(data_dir.to_path_buf(), |f| data_dir.join(f));
                 if folder.to_string_lossy().contains(['*', '?']) {
                     bail!(
                         "dataset.sources[{k}].glob = {:?}: wildcards are allowed in the file name only",
@@ -200,7 +218,12 @@ fn list(config: &Config, data_dir: Option<&Path>) -> Result<Vec<Pending>> {
                     pending.push(Pending {
                         name: format!("{}{stem}", source.name_prefix),
                         class,
-                        source: Source::File(path),
+                        source: Source::File {
+                            relative: relative(
+                                &path.file_name().unwrap_or_default().to_string_lossy(),
+                            ),
+                            path,
+                        },
                         scale: source.scale,
                     });
                 }
@@ -302,7 +325,7 @@ pub fn build(
             // Whether the mesh was read back from the cache: left out of the stage's rate.
             let mut read_back = false;
             let (raw, source, input_hash, repairs) = match p.source {
-                Source::File(path) => {
+                Source::File { path, relative } => {
                     let bytes = std::fs::read(&path)
                         .with_context(|| format!("cannot read {}", path.display()))?;
                     let input_hash = sha256_hex(&bytes);
@@ -321,7 +344,7 @@ pub fn build(
                             (m, report.summary())
                         }
                     };
-                    (m, path.display().to_string(), input_hash, summary)
+                    (m, relative, input_hash, summary)
                 }
                 Source::Generated(m) => {
                     let hash = mesh_hash(&m);

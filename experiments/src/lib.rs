@@ -29,6 +29,7 @@ mod pairwise;
 mod pareto;
 mod plots;
 mod progress;
+pub mod revision;
 mod run;
 mod shard;
 mod slurm;

@@ -33,12 +33,10 @@ pub fn pareto(
     // The methods are made (their keys checked) before any work.
     let plan = methods::build(&config.methods, config.seed)?;
     let folder = match label {
-        Some(label)
-            if label.is_empty() || label.contains(['/', '\\']) || label.starts_with('.') =>
-        {
-            bail!("--label {label:?}: must be a plain folder name")
+        Some(label) => {
+            crate::config::check_plain_name("--label", label)?;
+            format!("pareto-{label}")
         }
-        Some(label) => format!("pareto-{label}"),
         None => "pareto".to_string(),
     };
     let data_dir = resolve_data_dir(&config, options)?;
@@ -48,6 +46,13 @@ pub fn pareto(
     let progress = Progress::new(options.quiet);
     let shapes = dataset::build(&config, data_dir.as_deref(), &cache, &progress)?;
     let named = parse_pairs(pairs, &shapes)?;
+    if morphs_too {
+        // A pair's label (PROBE-MODEL) names its morph files: checked before any work.
+        for &(i, j) in &named {
+            let label = format!("{}-{}", shapes[i].name, shapes[j].name);
+            crate::config::check_plain_name("--pairs (as the pair's files)", &label)?;
+        }
+    }
 
     // The frontier method, then the methods it starts from.
     let joints: Vec<&str> = plan

@@ -562,18 +562,23 @@ fn finish_method(
 }
 
 fn shapes_csv(shapes: &[Shape]) -> String {
-    let mut text =
-        String::from("index,name,class,welded,n_vertices,n_triangles,n_components,source\n");
+    // `source` is a file's path relative to the data directory, and `input_sha256` the SHA-256
+    // of its bytes (of the mesh, for a generated or welded shape): which file it was, on any
+    // machine.
+    let mut text = String::from(
+        "index,name,class,welded,n_vertices,n_triangles,n_components,source,input_sha256\n",
+    );
     for (i, s) in shapes.iter().enumerate() {
         text.push_str(&format!(
-            "{i},{},{},{},{},{},{},{}\n",
+            "{i},{},{},{},{},{},{},{},{}\n",
             s.name,
             s.class,
             s.welded,
             s.mesh.n_vertices(),
             s.mesh.n_triangles(),
             s.n_components,
-            s.source
+            s.source,
+            s.input_hash
         ));
     }
     text
@@ -936,14 +941,23 @@ fn report_md(
     text
 }
 
-fn git_revision() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown".into())
+/// A path as a manifest records it: relative to the current folder where it is inside it (as
+/// `configs/default.toml` is, run from the repository), else its file name: a folder's files
+/// name no machine's folders.
+fn portable_path(path: &Path) -> String {
+    let relative = std::env::current_dir().ok().and_then(|cwd| {
+        std::path::absolute(path)
+            .ok()?
+            .strip_prefix(cwd)
+            .ok()
+            .map(Path::to_path_buf)
+    });
+    let shown = match relative {
+        Some(relative) => relative,
+        None if path.is_relative() => path.to_path_buf(),
+        None => path.file_name().map(PathBuf::from).unwrap_or_default(),
+    };
+    shown.to_string_lossy().replace('\\', "/")
 }
 
 fn manifest(
@@ -954,9 +968,11 @@ fn manifest(
     stages: &[(String, f64)],
 ) -> serde_json::Value {
     json!({
-        "tisim_version": env!("CARGO_PKG_VERSION"),
-        "git_revision": git_revision(),
-        "config_file": config_path.display().to_string(),
+        "tisim_version": crate::revision::VERSION,
+        // The code that made the folder: the build's revision, not the current folder's.
+        "git_revision": crate::revision::GIT_REVISION,
+        "git_modified": crate::revision::git_modified(),
+        "config_file": portable_path(config_path),
         "config": config,
         "shapes": shapes.iter().map(|s| json!({
             "name": s.name,

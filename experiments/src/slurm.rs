@@ -56,6 +56,7 @@ pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Re
     if options.cpus_per_task == 0 {
         bail!("--cpus-per-task 0: a task needs at least one CPU");
     }
+    check_directives(options)?;
     let config = Config::load(config_path)?;
     methods::build(&config.methods, config.seed)?;
     let absolute = |path: &Path, what: &str| {
@@ -152,6 +153,26 @@ pub fn slurm(config_path: &Path, run: &RunOptions, options: &SlurmOptions) -> Re
         dir.join("logs").display()
     ));
     Ok(text)
+}
+
+/// The options written into `#SBATCH` lines as they are: one word each, so that none can end
+/// its line and add a directive or a command to the script.
+fn check_directives(options: &SlurmOptions) -> Result<()> {
+    let values = [
+        ("--partition", options.partition.as_deref()),
+        ("--time", Some(options.time.as_str())),
+        ("--mem", Some(options.mem.as_str())),
+    ];
+    for (key, value) in values {
+        let Some(value) = value else { continue };
+        let fits = |c: char| c.is_ascii_alphanumeric() || "-_.:,+@=".contains(c);
+        if value.is_empty() || !value.chars().all(fits) {
+            bail!(
+                "{key} {value:?}: must be one word of letters, digits and - _ . : , + @ =, as Slurm takes it"
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The arrays of a stage of `tasks` shards: `(first shard - 1, tasks in the array)`, each with
@@ -312,6 +333,28 @@ mod tests {
         let text = "MaxArraySize            = 5\nMaxJobCount             = 10000\n";
         assert_eq!(parse_max_array_size(text), Some(5));
         assert_eq!(parse_max_array_size("MaxJobCount = 3\n"), None);
+    }
+
+    #[test]
+    fn directives_are_one_word() {
+        let options = |partition: &str, time: &str, mem: &str| SlurmOptions {
+            tasks: 2,
+            partition: Some(partition.into()),
+            time: time.into(),
+            cpus_per_task: 2,
+            mem: mem.into(),
+            max_array_size: None,
+            submit: false,
+        };
+        assert!(check_directives(&options("short,long", "1-00:00:00", "4G")).is_ok());
+        for (bad, key) in [
+            (options("a\necho hi", "1:00", "4G"), "--partition"),
+            (options("a", "1:00 #", "4G"), "--time"),
+            (options("a", "1:00", ""), "--mem"),
+        ] {
+            let error = check_directives(&bad).unwrap_err().to_string();
+            assert!(error.starts_with(key), "{error}");
+        }
     }
 
     #[test]

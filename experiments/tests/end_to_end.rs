@@ -418,6 +418,120 @@ fn run_err(config: &str) -> String {
     String::from_utf8_lossy(&output.stderr).to_string()
 }
 
+/// Every file under `dir`, relative to it, sorted.
+fn files_under(dir: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                folders.push(path);
+            } else {
+                let relative = path.strip_prefix(dir).unwrap();
+                files.push(relative.to_string_lossy().to_string());
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn names_that_would_leave_the_results_folder_are_refused() {
+    // Each config or command-line name that becomes part of a path, set to one that climbs
+    // out of the results folder: refused with the key named, and nothing written anywhere.
+    let d2 =
+        "name = \"ok\"\n[dataset]\nkind = \"generated\"\nn_poses = 1\n[[methods]]\nkind = \"d2\"\n";
+    let cases = [
+        (
+            d2.replace(
+                "kind = \"d2\"",
+                "kind = \"d2\"\nname = \"../../../elsewhere/evil\"",
+            ),
+            "methods[0].name",
+        ),
+        (
+            d2.replace("name = \"ok\"", "name = \"..\""),
+            "name = \"..\"",
+        ),
+        (
+            d2.replace(
+                "kind = \"d2\"",
+                "kind = \"d2\"\nsweep = \"bins\"\nbins = [\"../x\"]",
+            ),
+            "methods[0].bins",
+        ),
+        (
+            d2.replace(
+                "kind = \"d2\"",
+                "kind = \"d2\"\nsweep = \"bins\"\nsweep_of = \"../up\"\nbins = 3",
+            ),
+            "methods[0].sweep_of",
+        ),
+        (
+            d2.replace("kind = \"d2\"", "kind = \"d2\"\nname = \"a\\\\b\""),
+            "methods[0].name",
+        ),
+        (
+            d2.replace("kind = \"d2\"", "kind = \"d2\"\nname = \"nul\""),
+            "device name",
+        ),
+    ];
+    for (config, key) in cases {
+        let dir = temp_dir("e2e", "escape");
+        std::fs::write(dir.join("bad.toml"), &config).unwrap();
+        let output = tisim(&["run", "bad.toml", "--results", "r", "-q"], &dir);
+        let error = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{config}");
+        assert!(
+            error.contains(key) && error.contains("plain name"),
+            "{key}: {error}"
+        );
+        assert_eq!(files_under(&dir), ["bad.toml"], "{key}: nothing written");
+    }
+    let prefix = "name = \"ok\"\ndata_dir = \".\"\n[dataset]\nkind = \"files\"\n[[dataset.sources]]\nglob = \"*.off\"\nname_prefix = \"../\"\n[[methods]]\nkind = \"d2\"\n";
+    let error = run_err(prefix);
+    assert!(error.contains("dataset.sources[0].name_prefix"), "{error}");
+    // The command line's: tisim pareto's --label (the pairs' files come from shape names,
+    // which the name checks above keep plain), and tisim slurm's directives.
+    let dir = temp_dir("e2e", "escape-label");
+    std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+    let label = [
+        "pareto",
+        "tiny.toml",
+        "--pairs",
+        "biped-0:biped-1",
+        "--label",
+        "../../x",
+        "--results",
+        "r",
+        "-q",
+    ];
+    let output = tisim(&label, &dir);
+    let error = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        error.contains("--label") && error.contains("plain name"),
+        "{error}"
+    );
+    let partition = [
+        "slurm",
+        "tiny.toml",
+        "--tasks",
+        "2",
+        "--partition",
+        "p\necho x",
+        "--max-array-size",
+        "10",
+        "--results",
+        "r",
+    ];
+    let output = tisim(&partition, &dir);
+    let error = String::from_utf8_lossy(&output.stderr);
+    assert!(error.contains("--partition"), "{error}");
+    assert_eq!(files_under(&dir), ["tiny.toml"], "nothing written");
+}
+
 #[test]
 fn config_errors_name_the_key() {
     let unknown = run_err(&TINY.replace("seed = 3", "seed = 3\nsede = 4"));
@@ -601,14 +715,17 @@ fn a_source_scale_multiplies_before_the_normalisation() {
              [[methods]]\nkind = \"d2\"\nn_samples = 64\nn_pairs = 1000\n[output]\nplots = false\n"
         );
         std::fs::write(dir.join("scaled.toml"), config).unwrap();
+        // The data directory as an absolute path, which the results must not name.
+        let data_dir = dir.canonicalize().unwrap().display().to_string();
+        let config = dir.join("scaled.toml").display().to_string();
         tisim_ok(
             &[
                 "run",
-                "scaled.toml",
+                &config,
                 "--results",
                 "out",
                 "--data-dir",
-                ".",
+                &data_dir,
                 "-q",
             ],
             &dir,
@@ -619,6 +736,38 @@ fn a_source_scale_multiplies_before_the_normalisation() {
         manifest["shapes"].as_array().unwrap().clone()
     };
     let kept = shapes("none");
+    // Each file by its path relative to the data directory and its bytes' SHA-256, in the
+    // manifest and in shapes.csv; the config by its path relative to the folder run in.
+    let sources: Vec<&str> = kept.iter().map(|s| s["source"].as_str().unwrap()).collect();
+    assert_eq!(sources, ["a/tet.off", "a/tet2.off", "b/tet.off"]);
+    let manifest = manifest(&dir.join("out/scaled"));
+    assert_eq!(manifest["config_file"], "scaled.toml");
+    // The code that made it: the build's revision, which `tisim --version` prints too, from a
+    // folder outside the repository as inside it.
+    let version = tisim(&["--version"], &dir);
+    let version = String::from_utf8_lossy(&version.stdout).to_string();
+    let revision = manifest["git_revision"].as_str().unwrap();
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let head = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(&workspace)
+        .output()
+        .ok()
+        .filter(|o| o.status.success() && workspace.join(".git").exists());
+    if let Some(head) = head {
+        assert_eq!(revision, String::from_utf8_lossy(&head.stdout).trim());
+        assert!(
+            version.contains(revision) && manifest["git_modified"].is_boolean(),
+            "{version}"
+        );
+    }
+    let csv = std::fs::read_to_string(dir.join("out/scaled/shapes.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0][7..], ["source", "input_sha256"]);
+    for (row, shape) in rows[1..].iter().zip(&kept) {
+        assert_eq!(row[7], shape["source"]);
+        assert_eq!(row[8], shape["input_sha256"]);
+    }
     assert_eq!(kept[0]["scale_factor"].as_f64(), Some(1.0));
     assert_eq!(kept[2]["scale_factor"].as_f64(), Some(10.0));
     assert_ne!(kept[0]["mesh_sha256"], kept[2]["mesh_sha256"]);

@@ -1142,6 +1142,8 @@ fn native_seconds(
 #[pymodule]
 fn _tisim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // The build's version and git revision, as `tisim --version` and every manifest give them.
+    m.add("__version__", tisim::revision::pep440())?;
     m.add("Error", py.get_type::<Error>())?;
     m.add("MeshError", py.get_type::<MeshError>())?;
     m.add("MethodError", py.get_type::<MethodError>())?;

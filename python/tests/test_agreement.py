@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import itertools
+import json
 import subprocess
 
 import numpy as np
@@ -34,6 +35,22 @@ def test_run_from_python_matches_the_command(api_results, cli_results):
         np.testing.assert_array_equal(matrix, api_results.distances[name], err_msg=name)
     for name, matrix in cli.directed.items():
         np.testing.assert_array_equal(matrix, api_results.directed[name], err_msg=name)
+
+
+def test_the_version_names_the_build_and_the_manifests_revision(api_results, cli_results):
+    # 0.1.0+git.REVISION[.modified]: the revision of the code built, as the runner records it.
+    version, _, local = tisim.__version__.partition("+git.")
+    manifest = json.loads((api_results.folder / "manifest.json").read_text())
+    assert version == manifest["tisim_version"]
+    if manifest["git_revision"] == "unknown":
+        assert local == ""
+        return
+    revision, _, modified = local.partition(".")
+    assert revision == manifest["git_revision"]
+    assert (modified == "modified") == manifest["git_modified"]
+    # The command built from the same tree says the same.
+    cli = json.loads((cli_results / "manifest.json").read_text())
+    assert cli["git_revision"] == revision
 
 
 def pairs(n):

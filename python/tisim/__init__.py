@@ -20,9 +20,14 @@ Conventions of every function:
   pair (a shape of several components for GMDS or the joint distance, say) raises
   ``MethodError``; both are ``tisim.Error``.
 - Every computation releases the GIL, so threads run calls side by side.
+
+``tisim.__version__`` names the code the native module was built from, as ``tisim --version``
+and every results folder's manifest do: ``0.1.0+git.REVISION`` (PEP 440's local version), with
+``.modified`` where the build had uncommitted changes.
 """
 
 from ._tisim import (
+    __version__,
     Error,
     MeshError,
     MethodError,

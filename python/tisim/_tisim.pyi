@@ -15,6 +15,8 @@ Path = Union[str, PathLike]
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
+__version__: str
+
 class Error(Exception):
     """An error of tisim's libraries or runner (the base of MeshError and MethodError)."""
 

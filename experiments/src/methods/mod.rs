@@ -697,6 +697,8 @@ impl Plan {
 
 /// Builds and checks every method of a config.
 pub fn build(configs: &[MethodConfig], seed: u64) -> Result<Plan> {
+    // Names become paths (matrices, plots, checkpoints): checked before anything is written.
+    crate::config::check_method_names(configs)?;
     let registry = registry();
     let mut methods = Vec::with_capacity(configs.len());
     for (k, config) in configs.iter().enumerate() {
@@ -970,6 +972,62 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// The absolute paths in `text`: words that start at a root (`/work/...`, with a second
+    /// `/` after it, so a lone `/` or `1/2` is none) or at a drive (`C:\\...`, `C:/...`).
+    fn absolute_paths(text: &str) -> Vec<&str> {
+        text.split(|c: char| c.is_whitespace() || "\"',=()[]<>`".contains(c))
+            .filter(|word| {
+                let b = word.as_bytes();
+                let rooted = b.first() == Some(&b'/')
+                    && b.get(1)
+                        .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_')
+                    && word[1..].contains('/');
+                let drive = b.len() > 3
+                    && b[0].is_ascii_alphabetic()
+                    && b[1] == b':'
+                    && matches!(b[2], b'/' | b'\\');
+                rooted || drive
+            })
+            .collect()
+    }
+
+    #[test]
+    fn absolute_paths_are_found() {
+        let text =
+            "source,/work/shared/data/cat0.off\n\"C:\\\\data\\\\x.off\" 1/2 a/b / http://x.org/y";
+        assert_eq!(
+            absolute_paths(text),
+            ["/work/shared/data/cat0.off", "C:\\\\data\\\\x.off"]
+        );
+    }
+
+    /// No text file of a committed results folder names a folder of the machine it was
+    /// computed on: it is the same wherever it was computed, and travels as it is.
+    fn assert_names_no_machine_path(folder: &std::path::Path) {
+        let mut folders = vec![folder.to_path_buf()];
+        while let Some(dir) = folders.pop() {
+            for entry in std::fs::read_dir(&dir).unwrap() {
+                let path = entry.unwrap().path();
+                let text_file = path.extension().is_some_and(|e| {
+                    ["csv", "json", "md", "toml", "txt"].contains(&&*e.to_string_lossy())
+                });
+                if path.is_dir() {
+                    folders.push(path);
+                } else if text_file {
+                    let text = std::fs::read_to_string(&path).unwrap();
+                    let found = absolute_paths(&text);
+                    assert!(
+                        found.is_empty(),
+                        "{} names {} absolute path(s), such as {}: record paths relative to the data directory (scripts/relative_sources.py rewrites a folder)",
+                        path.display(),
+                        found.len(),
+                        found[0]
+                    );
+                }
+            }
+        }
+    }
+
     /// Every folder of committed results has its config in `configs/`, and a run's resolved
     /// config (its `config.toml`) is that config's today: rerunning the config reproduces it.
     #[test]
@@ -998,6 +1056,7 @@ mod tests {
                     "results/{name}/config.toml is not configs/{name}.toml resolved: rerun scripts/reproduce.sh"
                 );
             }
+            assert_names_no_machine_path(&folder);
             checked += 1;
         }
         // The folders scripts/reproduce.sh writes are all there.
