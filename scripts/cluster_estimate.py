@@ -3,14 +3,13 @@
 
     scripts/cluster_estimate.py MANIFEST [CORES ...]
 
-MANIFEST is the manifest.json of a cold run on this machine that computed every pair of its
-ICP, GMDS and joint methods, on rayon's default 2 threads: for example
-results/paper-recognition-units/manifest.json after a cold run, or the unsharded run of
-`scripts/shard_overhead.sh configs/shard-overhead-area.toml N WORK`
-(WORK/whole/shard-overhead-area/manifest.json). From it: core-seconds per pair of each kind
-(2 x compare seconds / pairs computed; a joint method's pairs counted per start) and per shape
-of describing (2 x describe seconds / shapes), the dearest where the run has several methods of
-a kind. Each config that reproduce.sh runs is read from
+MANIFEST is the manifest.json of a run of ICP, GMDS and joint methods: any run whose records
+carry their costs (each method's `cost`, kept in the cache with the records, so a warm rerun
+or a merge of shards gives the costs of the runs that computed them), or a cold run made
+before records kept costs, whose stage times are read instead (2 x compare seconds / pairs
+computed, and 2 x describe seconds / shapes, on that machine's 2 threads). From it:
+core-seconds per pair record of each kind (a joint method's pairs counted per start) and per
+shape described, the dearest where the run has several methods of a kind. Each config that reproduce.sh runs is read from
 its committed results folder (results/NAME/config.toml, every default written out, and
 manifest.json), and costed as pairs x cost per pair, the joint distance scaled by its starts
 and its number of lambdas, plus its shapes' describes; every method is costed at the measured
@@ -48,20 +47,36 @@ def measured_costs(manifest_path):
     for method in manifest["methods"]:
         name = method["name"]
         kind = entries[name]["kind"]
-        computed = method["pairs"]["computed"]
-        if kind not in KINDS or computed == 0:
+        if kind not in KINDS:
+            continue
+        per_pair, per_shape = method_costs(method, seconds, n_shapes)
+        if per_pair is None:
             continue
         # Of several methods of a kind, the dearest per pair and lambda, and the dearest
         # describe (a method whose describes were read back from another's costs nothing).
         lambdas = len(entries[name].get("lambdas", [1.0]))
-        cost = (2 * seconds[f"{name} compare"] / computed, lambdas)
+        cost = (per_pair, lambdas)
         if kind not in costs or cost[0] / cost[1] > costs[kind][0] / costs[kind][1]:
             costs[kind] = cost
-        describe[kind] = max(describe.get(kind, 0.0), 2 * seconds[f"{name} describe"] / n_shapes)
+        describe[kind] = max(describe.get(kind, 0.0), per_shape or 0.0)
     missing = [k for k in KINDS if k not in costs]
     if missing:
-        sys.exit(f"{manifest_path}: no computed pairs of {', '.join(missing)} (a cold run is needed)")
+        sys.exit(f"{manifest_path}: no costs of {', '.join(missing)} (its records carry none, and the run computed none)")
     return costs, describe
+
+
+def method_costs(method, seconds, n_shapes):
+    """Core-seconds a pair record and a shape described of one method of a manifest: its
+    records' own costs, or for a manifest from before records kept them, its stage times on
+    that run's 2 threads, where the run computed pairs (None where neither says)."""
+    cost = method.get("cost")
+    if cost is not None:
+        return cost["pairs"]["core_seconds_each"], cost["describe"]["core_seconds_each"]
+    computed = method["pairs"]["computed"]
+    if computed == 0:
+        return None, None
+    name = method["name"]
+    return 2 * seconds[f"{name} compare"] / computed, 2 * seconds[f"{name} describe"] / n_shapes
 
 
 def reproduced_configs():

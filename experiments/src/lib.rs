@@ -19,6 +19,7 @@ pub mod api;
 pub mod cli;
 mod codec;
 mod config;
+mod cost;
 mod dataset;
 #[cfg(test)]
 mod golden;

@@ -60,22 +60,26 @@ pub fn remember(
     Ok(())
 }
 
+/// Pair records by pair `(i, j)`, with the key of the finished entry each came from.
+pub type Recalled<R> = (HashMap<(usize, usize), R>, HashMap<(usize, usize), String>);
+
 /// The records of the pairs of `hashes` (this run's shapes) that finished entries of the method
 /// `identity` other than `run_key` (this run's own) hold, by pair `(i, j)` in this run's
-/// numbering (`i < j` for a symmetric method).
+/// numbering (`i < j` for a symmetric method), and the run key of the entry each came from.
 pub fn recall<R: Record>(
     cache: &Cache,
     identity: &str,
     run_key: &str,
     hashes: &[String],
     symmetric: bool,
-) -> HashMap<(usize, usize), R> {
+) -> Recalled<R> {
     let mut found = HashMap::new();
+    let mut origin = HashMap::new();
     let index_key = sha256_hex(identity.as_bytes());
     let Some(runs) = cache.get("pairs-index", &index_key, |bytes| {
         parse_index(bytes, identity)
     }) else {
-        return found;
+        return (found, origin);
     };
     for run in runs.iter().filter(|r| *r != run_key) {
         let Some(there) = cache.get("pairs-shapes", run, |bytes| parse_shapes(bytes, symmetric))
@@ -104,10 +108,11 @@ pub fn recall<R: Record>(
                 && let Some(record) = records.get(a, b)
             {
                 found.insert((i, j), record.into_owned());
+                origin.insert((i, j), run.clone());
             }
         }
     }
-    found
+    (found, origin)
 }
 
 /// The run keys of an index entry, if it is the index of `identity` (a hash collision or a

@@ -19,7 +19,6 @@ use rayon::prelude::*;
 
 use crate::codec::{Decoder, Encoder};
 use crate::progress::Stage;
-use crate::shard::Shard;
 use crate::store::sha256_hex;
 
 /// What one comparison of two shapes keeps: its distance, whether its solver converged, and
@@ -111,15 +110,6 @@ impl Pairs {
             .filter(|&(i, j)| if symmetric { i < j } else { i != j })
             .collect();
         Self { n, symmetric, list }
-    }
-
-    /// The pairs shard `shard` owns (every pair without one).
-    pub fn of_shard(n: usize, symmetric: bool, shard: Option<Shard>) -> Self {
-        let mut pairs = Self::all(n, symmetric);
-        if let Some(shard) = shard {
-            pairs.list.retain(|&(i, j)| shard.owns_pair(n, i, j));
-        }
-        pairs
     }
 }
 

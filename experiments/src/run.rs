@@ -7,6 +7,7 @@ use anyhow::{Context, Result, bail};
 use serde_json::json;
 
 use crate::config::Config;
+use crate::cost::Cost;
 use crate::dataset::{self, Shape};
 use crate::methods::{self, Computed, Configured, PairCounts, Plan, RunContext, Work};
 use crate::outputs::{matrix_csv, npy_bytes, write_text};
@@ -41,6 +42,27 @@ struct MethodResult {
     pairs: PairCounts,
     non_converged: usize,
     compare_key: String,
+    /// What the describes and the pairs cost the runs that computed them.
+    describe_cost: Cost,
+    pair_cost: Cost,
+    /// The shapes, and the pairs of the matrix (one a pair for a symmetric method, two for a
+    /// directed one), of which the costs are a part.
+    n_shapes: usize,
+    n_pairs: usize,
+}
+
+impl MethodResult {
+    /// Core-seconds a shape described, where known.
+    fn per_shape(&self) -> Option<f64> {
+        self.describe_cost.per_item()
+    }
+
+    /// Core-seconds a pair of the matrix, where known: a pair record's cost times the records
+    /// of a pair (a joint method of several starts keeps one a start).
+    fn per_pair(&self) -> Option<f64> {
+        let records_a_pair = self.pairs.total as f64 / self.n_pairs.max(1) as f64;
+        Some(self.pair_cost.per_item()? * records_a_pair)
+    }
 }
 
 /// A config ready for a command: its methods built (every key checked) before any work, its
@@ -558,6 +580,10 @@ fn finish_method(
         pairs: computed.pairs,
         non_converged: computed.non_converged,
         compare_key: method.compare_key(),
+        n_shapes: shapes.len(),
+        n_pairs: shapes.len() * (shapes.len() - 1) / if method.is_symmetric() { 2 } else { 1 },
+        describe_cost: computed.describe_cost,
+        pair_cost: computed.pair_cost,
     })
 }
 
@@ -662,11 +688,12 @@ fn percent(x: f64) -> String {
 
 fn summary_csv(results: &[MethodResult]) -> String {
     let mut text = String::from(
-        "method,eer_percent,eer_unwelded_percent,auc,nearest_neighbor,first_tier,second_tier,dcg,describe_seconds,compare_seconds\n",
+        "method,eer_percent,eer_unwelded_percent,auc,nearest_neighbor,first_tier,second_tier,dcg,describe_seconds,compare_seconds,core_seconds_per_shape,core_seconds_per_pair\n",
     );
+    let known = |x: Option<f64>| x.map(|x| format!("{x:.4}")).unwrap_or_default();
     for r in results {
         text.push_str(&format!(
-            "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2}\n",
+            "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{},{}\n",
             r.name,
             percent(r.roc.eer),
             r.roc_unwelded
@@ -680,6 +707,8 @@ fn summary_csv(results: &[MethodResult]) -> String {
             r.retrieval.dcg,
             r.describe_seconds,
             r.compare_seconds,
+            known(r.per_shape()),
+            known(r.per_pair()),
         ));
     }
     text
@@ -690,12 +719,12 @@ fn summary_md(results: &[MethodResult], timings: bool) -> String {
     let mut text =
         String::from("| method | EER % | EER % without welded | AUC | NN | FT | ST | DCG |");
     text.push_str(if timings {
-        " time of this run (s) |\n"
+        " time of this run (s) | cost a shape (core-s) | cost a pair (core-s) |\n"
     } else {
         "\n"
     });
     text.push_str("|---|---:|---:|---:|---:|---:|---:|---:|");
-    text.push_str(if timings { "---:|\n" } else { "\n" });
+    text.push_str(if timings { "---:|---:|---:|\n" } else { "\n" });
     for r in results {
         let unwelded = r
             .roc_unwelded
@@ -722,9 +751,76 @@ fn summary_md(results: &[MethodResult], timings: bool) -> String {
             } else {
                 text.push_str(&format!(" {seconds:.1} |"));
             }
+            let cost = |x: Option<f64>| x.map_or("–".to_string(), significant);
+            text.push_str(&format!(
+                " {} | {} |",
+                cost(r.per_shape()),
+                cost(r.per_pair())
+            ));
         }
         text.push('\n');
     }
+    if timings {
+        text.push_str(&costs_note(results));
+    }
+    text
+}
+
+/// `x` to three significant digits (costs span microseconds to hours).
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// What the summary's costs are, where they were measured and what of them is unknown.
+fn costs_note(results: &[MethodResult]) -> String {
+    let mut machines: Vec<String> = Vec::new();
+    let mut partial: Vec<String> = Vec::new();
+    for r in results {
+        for run in r.describe_cost.runs.iter().chain(&r.pair_cost.runs) {
+            let modified = match run.modified {
+                Some(false) => "",
+                Some(true) => " with uncommitted changes",
+                None => " (changes unknown)",
+            };
+            let machine = format!(
+                "{} worker threads of a {}-core machine, at revision {}{modified}",
+                run.threads,
+                run.cores,
+                &run.revision[..run.revision.len().min(12)]
+            );
+            if !machines.contains(&machine) {
+                machines.push(machine);
+            }
+        }
+        let (shapes, pairs) = (r.describe_cost.items(), r.pair_cost.items());
+        if shapes.round() < r.n_shapes as f64 || pairs.round() < r.pairs.total as f64 {
+            partial.push(format!(
+                "{} (describes of {} of {} shapes, {} of {} pair records)",
+                r.name,
+                shapes.round(),
+                r.n_shapes,
+                pairs.round(),
+                r.pairs.total
+            ));
+        }
+    }
+    let mut text = String::from(
+        "\nCosts are those of the runs that computed the records, kept with them in the cache, so a rerun from the cache or a merge of shards gives them too: core-seconds (wall seconds times worker threads) to describe a shape and to compare a pair (a joint method's starts together).",
+    );
+    if !machines.is_empty() {
+        text.push_str(&format!(" Measured on {}.", machines.join("; ")));
+    }
+    if !partial.is_empty() {
+        text.push_str(&format!(
+            " Known in part (the rest were resumed from a checkpoint, or computed before records kept their cost): {}.",
+            partial.join(", ")
+        ));
+    }
+    text.push('\n');
     text
 }
 
@@ -1001,6 +1097,15 @@ fn manifest(
             "parameters": r.compare_key,
             "non_converged": r.non_converged,
             "pairs": r.pairs,
+            // What the records cost the runs that computed them (this run's own time is in
+            // stages_seconds): describes by shape, pairs by record (a joint method's per
+            // start), and core-seconds a pair of the matrix.
+            "cost": {
+                "describe": r.describe_cost.report(r.n_shapes),
+                "pairs": r.pair_cost.report(r.pairs.total),
+                "core_seconds_per_shape": r.per_shape(),
+                "core_seconds_per_pair": r.per_pair(),
+            },
             "eer": r.roc.eer,
             "auc": r.roc.auc,
         })).collect::<Vec<_>>(),

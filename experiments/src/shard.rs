@@ -24,7 +24,7 @@ use std::str::FromStr;
 use anyhow::Result;
 
 use crate::codec::{Decoder, Encoder};
-use crate::pairwise::Record;
+use crate::pairwise::{Pairs, Record};
 use crate::store::{Cache, write_atomic};
 
 /// Shard `index` of `count` (1-based, as a person counts: `1/4` to `4/4`).
@@ -101,6 +101,15 @@ impl Shard {
         let (k, n) = tag.split_once("of")?;
         format!("{k}/{n}").parse().ok()
     }
+}
+
+/// The pairs shard `shard` owns of a method's among `n` shapes (every pair without one).
+pub fn pairs(n: usize, symmetric: bool, shard: Option<Shard>) -> Pairs {
+    let mut pairs = Pairs::all(n, symmetric);
+    if let Some(shard) = shard {
+        pairs.list.retain(|&(i, j)| shard.owns_pair(n, i, j));
+    }
+    pairs
 }
 
 /// Records with their pairs `(i, j)`, in canonical order: a shard's share of a method.

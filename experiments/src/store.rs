@@ -130,6 +130,27 @@ impl Cache {
         key: &str,
         decode: impl FnOnce(&[u8]) -> Option<T>,
     ) -> Option<T> {
+        self.read(kind, key, decode, false)
+    }
+
+    /// As [`Cache::get`], for an entry that no stage recomputes (the cost kept beside a
+    /// description or records): a damaged one is reported once and removed, and reads as none.
+    pub fn get_or_forget<T>(
+        &self,
+        kind: &str,
+        key: &str,
+        decode: impl FnOnce(&[u8]) -> Option<T>,
+    ) -> Option<T> {
+        self.read(kind, key, decode, true)
+    }
+
+    fn read<T>(
+        &self,
+        kind: &str,
+        key: &str,
+        decode: impl FnOnce(&[u8]) -> Option<T>,
+        forget: bool,
+    ) -> Option<T> {
         let path = self.path(kind, key);
         if let Some(memory) = &self.memory {
             // Memory is not torn or flipped as a file can be: the payload, unchecked.
@@ -144,7 +165,12 @@ impl Cache {
             },
             Err(problem) => problem,
         };
-        let message = format!("cache entry {kind}/{key} is damaged ({problem}); recomputing it");
+        let message = if forget {
+            let _ = std::fs::remove_file(self.path(kind, key));
+            format!("cache entry {kind}/{key} is damaged ({problem}); forgetting it")
+        } else {
+            format!("cache entry {kind}/{key} is damaged ({problem}); recomputing it")
+        };
         eprintln!("warning: {message}");
         self.damaged.lock().expect("not poisoned").push(message);
         None

@@ -336,6 +336,27 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     }
     let first = distance_files(&folder);
     let report = std::fs::read(folder.join("report.md")).unwrap();
+    let costs = |m: &serde_json::Value| -> Vec<serde_json::Value> {
+        let methods = m["methods"].as_array().unwrap();
+        methods.iter().map(|r| r["cost"].clone()).collect()
+    };
+    let cold = manifest(&folder);
+    for (method, cost) in cold["methods"].as_array().unwrap().iter().zip(costs(&cold)) {
+        // Every record and every shape's describe was computed here, at a cost this run
+        // measured on its own threads.
+        let (pairs, describe) = (&cost["pairs"], &cost["describe"]);
+        assert_eq!(pairs["known"], pairs["items"], "{method}");
+        assert_eq!(describe["known"], describe["items"], "{method}");
+        assert!(
+            cost["core_seconds_per_pair"].as_f64().unwrap() > 0.0,
+            "{method}"
+        );
+        let run = &pairs["runs"][0];
+        assert_eq!(run["revision"], cold["git_revision"], "{method}");
+        assert!(run["threads"].as_u64().unwrap() >= 1, "{method}");
+    }
+    let summary = std::fs::read_to_string(folder.join("summary.md")).unwrap();
+    assert!(summary.contains("cost a pair (core-s)"), "{summary}");
     let output = tisim(&["run", "tiny.toml", "--results", "out", "-q"], &dir);
     assert!(output.status.success());
     assert!(
@@ -352,6 +373,25 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     }
     assert_eq!(distance_files(&folder), first);
     assert_eq!(std::fs::read(folder.join("report.md")).unwrap(), report);
+    // The warm rerun computed nothing, yet says what the records cost, as the cold run did.
+    assert_eq!(costs(&manifest(&folder)), costs(&cold));
+    let warm = std::fs::read_to_string(folder.join("summary.md")).unwrap();
+    let cost_columns = |text: &str| -> Vec<String> {
+        let rows = text
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.contains("EER"));
+        rows.map(|l| {
+            l.split('|')
+                .rev()
+                .skip(1)
+                .take(2)
+                .collect::<Vec<_>>()
+                .join("|")
+        })
+        .collect()
+    };
+    assert_eq!(cost_columns(&warm), cost_columns(&summary), "{warm}");
+    assert!(!warm.contains("| – |"), "{warm}");
 }
 
 #[test]

@@ -297,10 +297,12 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
         kinds,
         [
             "d2",
+            "describe-costs",
             "farthest-point",
             "icp-samples",
             "joint-shape",
             "mesh",
+            "pair-costs",
             "pairs",
             "pairs-index",
             "pairs-shapes",
@@ -317,7 +319,7 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
         // pair records come from descriptions, and ICP's and D2's samples from the
         // farthest-point entries.
         let derived: &[&str] = match kind.as_str() {
-            "pairs" | "pairs-index" | "pairs-shapes" => &[],
+            "pairs" | "pairs-index" | "pairs-shapes" | "describe-costs" | "pair-costs" => &[],
             "farthest-point" => &["pairs", "d2", "icp-samples"],
             _ => &["pairs"],
         };
@@ -344,11 +346,25 @@ fn every_kind_of_damaged_cache_entry_is_recomputed() {
             std::fs::write(entry, bytes).unwrap();
         }
         let stderr = run(&dir);
+        // A cost that no stage recomputes is forgotten: the run says its cost is unknown.
+        let costs = kind.ends_with("-costs");
+        let says = if costs { "forgetting" } else { "recomputing" };
         let warnings = stderr
             .lines()
-            .filter(|l| l.contains(&format!("cache entry {kind}/")) && l.contains("recomputing"))
+            .filter(|l| l.contains(&format!("cache entry {kind}/")) && l.contains(says))
             .count();
         assert_eq!(warnings, entries.len(), "{kind}: {stderr}");
+        if costs {
+            let part = if kind == "pair-costs" {
+                "pairs"
+            } else {
+                "describe"
+            };
+            let methods = manifest(&folder)["methods"].as_array().unwrap().clone();
+            let unknown =
+                |m: &serde_json::Value| m["cost"][part]["known"] != m["cost"][part]["items"];
+            assert!(methods.iter().any(unknown), "{kind}: {methods:?}");
+        }
         assert_eq!(
             manifest(&folder)["cache_damaged"].as_array().unwrap().len(),
             entries.len(),

@@ -178,11 +178,28 @@ fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
         let pairs = &method["pairs"];
         assert_eq!(pairs["computed"], 0, "the merge computed pairs: {method}");
         assert_eq!(pairs["from_shards"], pairs["total"], "{method}");
+        // The merge computed nothing, yet has the costs the shards kept with their records:
+        // every describe's, and every pair's but those shard 2 resumed (their cost was the
+        // killed run's).
+        let cost = &method["cost"];
+        assert_eq!(
+            cost["describe"]["known"], cost["describe"]["items"],
+            "{method}"
+        );
+        let unknown = if method["name"] == "icp" { resumed } else { 0 };
+        let (known, items) = (&cost["pairs"]["known"], &cost["pairs"]["items"]);
+        assert_eq!(
+            known.as_u64().unwrap() + unknown as u64,
+            items.as_u64().unwrap(),
+            "{method}"
+        );
     }
 }
 
 /// The cache folders a run of `EVERY_KIND` leaves, other than shape descriptions.
-const NOT_DESCRIPTIONS: [&str; 5] = [
+const NOT_DESCRIPTIONS: [&str; 7] = [
+    "describe-costs",
+    "pair-costs",
     "pairs",
     "pairs-index",
     "pairs-shapes",

@@ -50,7 +50,7 @@ def test_the_version_names_the_build_and_the_manifests_revision(api_results, cli
     assert (modified == "modified") == manifest["git_modified"]
     # The command built from the same tree says the same.
     cli = json.loads((cli_results / "manifest.json").read_text())
-    assert cli["git_revision"] == revision
+    assert cli["git_revision"] == revision, "the tisim command compared against is a build of another revision: rebuild it"
 
 
 def pairs(n):

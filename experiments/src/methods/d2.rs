@@ -4,8 +4,8 @@
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
-use super::sampling::{Sampling, SamplingKeys, SamplingRule, farthest_points};
-use super::{Configured, Method, Registration, keys_table, parse_keys};
+use super::sampling::{Sampling, SamplingRule, farthest_points};
+use super::{Configured, Method, Registration, entry_table, parse_entry};
 use crate::codec::{Decoder, Encoder};
 use crate::dataset::Shape;
 use crate::pairwise::Scalar;
@@ -17,15 +17,6 @@ pub const REGISTRATION: Registration = Registration { kind: "d2", parse };
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Keys {
-    /// `"area"` (random, uniform by area; the default) or `"farthest-point"` (the paper's).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sampling: Option<SamplingRule>,
-    /// Points per surface.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    n_samples: Option<usize>,
-    /// The solver of farthest-point sampling.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<geodesic::GeodesicMethod>,
     /// Random pairs of points.
     #[serde(skip_serializing_if = "Option::is_none")]
     n_pairs: Option<usize>,
@@ -58,14 +49,12 @@ struct D2 {
 }
 
 fn parse(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured>> {
-    let keys: Keys = parse_keys(keys, &[("n_points", "the number of points is n_samples")])?;
+    let (sampling, keys): (_, Keys) =
+        parse_entry(keys, &[("n_points", "the number of points is n_samples")])?;
     let defaults = descriptors::D2Params::default();
+    // `"area"` (random, uniform by area; the default) or `"farthest-point"` (the paper's).
     let sampling = Sampling::from_keys(
-        SamplingKeys {
-            rule: keys.sampling,
-            n_samples: keys.n_samples,
-            geodesic: keys.geodesic,
-        },
+        sampling,
         &[SamplingRule::Area, SamplingRule::FarthestPoint],
         Some(defaults.n_points),
     )?;
@@ -103,18 +92,17 @@ impl Method for D2 {
         "d2"
     }
     fn resolved(&self) -> toml::Table {
-        let sampling = self.sampling.keys();
-        keys_table(&Keys {
-            sampling: sampling.rule,
-            n_samples: sampling.n_samples,
-            geodesic: sampling.geodesic,
-            n_pairs: Some(self.params.n_pairs),
-            n_bins: Some(self.params.n_bins),
-            range: Some(match self.params.range {
-                descriptors::D2Range::Fixed(max) => Range::Fixed(max),
-                descriptors::D2Range::PerPair => Range::Named(RangeName::PerPair),
-            }),
-        })
+        entry_table(
+            self.sampling.keys(),
+            &Keys {
+                n_pairs: Some(self.params.n_pairs),
+                n_bins: Some(self.params.n_bins),
+                range: Some(match self.params.range {
+                    descriptors::D2Range::Fixed(max) => Range::Fixed(max),
+                    descriptors::D2Range::PerPair => Range::Named(RangeName::PerPair),
+                }),
+            },
+        )
     }
     fn cache_kind(&self) -> &'static str {
         "d2"

@@ -7,10 +7,9 @@ use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 use super::sampling::{
-    DistancesOn, SAMPLED_SURFACE_KIND, SampledSurface, Sampling, SamplingKeys, SamplingRule,
-    sampled_surface_key,
+    DistancesOn, SAMPLED_SURFACE_KIND, SampledSurface, Sampling, sampled_surface_key,
 };
-use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
+use super::{Configured, Inputs, Method, Registration, entry_table, parse_entry};
 use crate::codec::{Decoder, Encoder};
 use crate::dataset::Shape;
 use crate::pairwise::Record;
@@ -25,15 +24,6 @@ pub const REGISTRATION: Registration = Registration {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Keys {
-    /// `"sample-mesh"` (the only rule: the model is a sample mesh).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sampling: Option<SamplingRule>,
-    /// Model samples per shape (the paper: 1000).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    n_samples: Option<usize>,
-    /// The solver of the sampling and of the distances.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<geodesic::GeodesicMethod>,
     /// Where the distances between samples are measured: `"surface"` or `"sample-mesh"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     distances_on: Option<DistancesOn>,
@@ -102,19 +92,9 @@ struct Gmds {
 }
 
 fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configured>> {
-    let keys: Keys = parse_keys(keys, &[])?;
-    let Sampling::SampleMesh(sampling) = Sampling::from_keys(
-        SamplingKeys {
-            rule: keys.sampling,
-            n_samples: keys.n_samples,
-            geodesic: keys.geodesic,
-        },
-        &[SamplingRule::SampleMesh],
-        Some(geodesic::FarthestPointParams::default().n_samples),
-    )?
-    else {
-        unreachable!("only sample-mesh is allowed")
-    };
+    // `sampling = "sample-mesh"` only: the model is a sample mesh.
+    let (sampling, keys): (_, Keys) = parse_entry(keys, &[])?;
+    let sampling = sampling.sample_mesh(geodesic::FarthestPointParams::default().n_samples)?;
     let d = gmds::GmdsParams::default();
     let params = gmds::GmdsParams {
         n_probe: keys.n_probe.unwrap_or(d.n_probe),
@@ -353,30 +333,31 @@ impl Method for Gmds {
     }
     fn resolved(&self) -> toml::Table {
         let p = &self.params;
-        keys_table(&Keys {
-            sampling: Some(SamplingRule::SampleMesh),
-            n_samples: Some(self.sampling.n_samples),
-            geodesic: Some(self.sampling.geodesic),
-            distances_on: Some(self.distances_on),
-            n_probe: Some(p.n_probe),
-            interpolation: Some(p.interpolation),
-            norm: Some(p.norm),
-            weighting: Some(p.weighting),
-            cross_term: Some(p.cross_term),
-            n_extremities: Some(p.n_extremities),
-            n_model_extremities: Some(p.n_model_extremities),
-            n_assignments: Some(p.n_assignments),
-            n_searched: Some(p.n_searched),
-            n_prefix: Some(p.n_prefix),
-            n_starts: Some(p.n_starts),
-            n_coarse: Some(p.n_coarse),
-            jumps: Some(p.jumps),
-            placement: Some(p.placement),
-            n_anchors: Some(p.n_anchors),
-            histogram_weight: Some(p.histogram_weight),
-            max_iterations: Some(p.max_iterations),
-            tolerance: Some(p.tolerance),
-        })
+        let sampling = Sampling::SampleMesh(self.sampling).keys();
+        entry_table(
+            sampling,
+            &Keys {
+                distances_on: Some(self.distances_on),
+                n_probe: Some(p.n_probe),
+                interpolation: Some(p.interpolation),
+                norm: Some(p.norm),
+                weighting: Some(p.weighting),
+                cross_term: Some(p.cross_term),
+                n_extremities: Some(p.n_extremities),
+                n_model_extremities: Some(p.n_model_extremities),
+                n_assignments: Some(p.n_assignments),
+                n_searched: Some(p.n_searched),
+                n_prefix: Some(p.n_prefix),
+                n_starts: Some(p.n_starts),
+                n_coarse: Some(p.n_coarse),
+                jumps: Some(p.jumps),
+                placement: Some(p.placement),
+                n_anchors: Some(p.n_anchors),
+                histogram_weight: Some(p.histogram_weight),
+                max_iterations: Some(p.max_iterations),
+                tolerance: Some(p.tolerance),
+            },
+        )
     }
     fn cache_kind(&self) -> &'static str {
         SAMPLED_SURFACE_KIND

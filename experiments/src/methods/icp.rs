@@ -4,8 +4,8 @@
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
-use super::sampling::{Sampling, SamplingKeys, SamplingRule, farthest_points};
-use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
+use super::sampling::{Sampling, farthest_points};
+use super::{Configured, Inputs, Method, Registration, entry_table, parse_entry};
 use crate::codec::{Decoder, Encoder};
 use crate::dataset::Shape;
 use crate::pairwise::Record;
@@ -17,15 +17,6 @@ pub const REGISTRATION: Registration = Registration { kind: "icp", parse };
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Keys {
-    /// `"farthest-point"` (the only rule: ICP needs vertex normals).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sampling: Option<SamplingRule>,
-    /// Samples per shape (the paper: 1000).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    n_samples: Option<usize>,
-    /// The solver of the sampling.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<geodesic::GeodesicMethod>,
     /// `"point-to-point"` or `"point-to-plane"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     variant: Option<Variant>,
@@ -81,19 +72,9 @@ struct Icp {
 }
 
 fn parse(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured>> {
-    let keys: Keys = parse_keys(keys, &[])?;
-    let Sampling::FarthestPoint(sampling) = Sampling::from_keys(
-        SamplingKeys {
-            rule: keys.sampling,
-            n_samples: keys.n_samples,
-            geodesic: keys.geodesic,
-        },
-        &[SamplingRule::FarthestPoint],
-        Some(geodesic::FarthestPointParams::default().n_samples),
-    )?
-    else {
-        unreachable!("only farthest-point is allowed")
-    };
+    // `sampling = "farthest-point"` only: ICP needs vertex normals.
+    let (sampling, keys): (_, Keys) = parse_entry(keys, &[])?;
+    let sampling = sampling.farthest_point(geodesic::FarthestPointParams::default().n_samples)?;
     let d = icp::IcpParams::default();
     let params = icp::IcpParams {
         variant: match keys.variant {
@@ -204,22 +185,23 @@ impl Method for Icp {
     }
     fn resolved(&self) -> toml::Table {
         let p = &self.params;
-        keys_table(&Keys {
-            sampling: Some(SamplingRule::FarthestPoint),
-            n_samples: Some(self.sampling.n_samples),
-            geodesic: Some(self.sampling.geodesic),
-            variant: Some(match p.variant {
-                icp::IcpVariant::PointToPoint => Variant::PointToPoint,
-                icp::IcpVariant::PointToPlane => Variant::PointToPlane,
-            }),
-            max_iterations: Some(p.max_iterations),
-            tolerance: Some(p.tolerance),
-            principal_axes: Some(p.principal_axes),
-            extra_rotations: Some(p.extra_rotations),
-            trim: Some(p.trim),
-            distance: Some(self.distance),
-            symmetrize: Some(self.symmetrize),
-        })
+        let sampling = Sampling::FarthestPoint(self.sampling).keys();
+        entry_table(
+            sampling,
+            &Keys {
+                variant: Some(match p.variant {
+                    icp::IcpVariant::PointToPoint => Variant::PointToPoint,
+                    icp::IcpVariant::PointToPlane => Variant::PointToPlane,
+                }),
+                max_iterations: Some(p.max_iterations),
+                tolerance: Some(p.tolerance),
+                principal_axes: Some(p.principal_axes),
+                extra_rotations: Some(p.extra_rotations),
+                trim: Some(p.trim),
+                distance: Some(self.distance),
+                symmetrize: Some(self.symmetrize),
+            },
+        )
     }
     fn cache_kind(&self) -> &'static str {
         "icp-samples"

@@ -15,10 +15,10 @@ use serde::{Deserialize, Serialize};
 
 use super::gmds::GmdsRecord;
 use super::icp::IcpRecord;
-use super::sampling::{Sampling, SamplingKeys, SamplingRule, cached_sampled_surface};
+use super::sampling::{Sampling, cached_sampled_surface};
 use super::{
-    Computed, Configured, Frontiers, Inputs, Method, Morph, Need, Registration, keys_table,
-    parse_keys,
+    Computed, Configured, Frontiers, Inputs, Method, Morph, Need, Registration, entry_table,
+    parse_entry,
 };
 use crate::codec::{Decoder, Encoder};
 use crate::dataset::Shape;
@@ -37,15 +37,6 @@ const IDENTITY: &str = "identity";
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Keys {
-    /// `"sample-mesh"` (the only rule).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sampling: Option<SamplingRule>,
-    /// Model samples per shape (the paper: 1000).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    n_samples: Option<usize>,
-    /// The solver of the sampling (and of `reference = "fast-marching"`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<geodesic::GeodesicMethod>,
     /// Probe points per shape (the paper: 100).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_probe: Option<usize>,
@@ -166,19 +157,9 @@ fn parse(name: &str, keys: &toml::Table, _seed: u64) -> Result<Box<dyn Configure
 
 /// The method of an entry's keys, with every start in `init`.
 fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
-    let keys: Keys = parse_keys(keys, &[])?;
-    let Sampling::SampleMesh(sampling) = Sampling::from_keys(
-        SamplingKeys {
-            rule: keys.sampling,
-            n_samples: keys.n_samples,
-            geodesic: keys.geodesic,
-        },
-        &[SamplingRule::SampleMesh],
-        Some(geodesic::FarthestPointParams::default().n_samples),
-    )?
-    else {
-        unreachable!("only sample-mesh is allowed")
-    };
+    // `sampling = "sample-mesh"` only; `geodesic` also measures `reference = "fast-marching"`.
+    let (sampling, keys): (_, Keys) = parse_entry(keys, &[])?;
+    let sampling = sampling.sample_mesh(geodesic::FarthestPointParams::default().n_samples)?;
     let n_probe = keys.n_probe.unwrap_or(100);
     if n_probe < 4 || n_probe > sampling.n_samples {
         bail!(
@@ -668,29 +649,30 @@ impl Method for Joint {
             joint::ClosestPoint::Surface => (ClosestKind::Surface, None),
             joint::ClosestPoint::InverseDistance { k } => (ClosestKind::InverseDistance, Some(k)),
         };
-        keys_table(&Keys {
-            sampling: Some(SamplingRule::SampleMesh),
-            n_samples: Some(self.sampling.n_samples),
-            geodesic: Some(self.sampling.geodesic),
-            n_probe: Some(self.n_probe),
-            n_coarse: Some(self.n_coarse),
-            reference: Some(self.reference),
-            lambdas: Some(self.lambdas.clone()),
-            scalarization: Some(scalarization),
-            scalar_lambda,
-            epsilon,
-            symmetrize: Some(self.symmetrize),
-            init: Some(self.init.clone()),
-            closest: Some(closest),
-            closest_k,
-            misfit: Some(p.misfit),
-            intrinsic: Some(p.intrinsic),
-            solver: Some(p.solver),
-            max_outer: Some(p.max_outer),
-            max_inner: Some(p.max_inner),
-            tolerance: Some(p.tolerance),
-            safeguard: Some(p.safeguard),
-        })
+        let sampling = Sampling::SampleMesh(self.sampling).keys();
+        entry_table(
+            sampling,
+            &Keys {
+                n_probe: Some(self.n_probe),
+                n_coarse: Some(self.n_coarse),
+                reference: Some(self.reference),
+                lambdas: Some(self.lambdas.clone()),
+                scalarization: Some(scalarization),
+                scalar_lambda,
+                epsilon,
+                symmetrize: Some(self.symmetrize),
+                init: Some(self.init.clone()),
+                closest: Some(closest),
+                closest_k,
+                misfit: Some(p.misfit),
+                intrinsic: Some(p.intrinsic),
+                solver: Some(p.solver),
+                max_outer: Some(p.max_outer),
+                max_inner: Some(p.max_inner),
+                tolerance: Some(p.tolerance),
+                safeguard: Some(p.safeguard),
+            },
+        )
     }
     fn cache_kind(&self) -> &'static str {
         "joint-shape"

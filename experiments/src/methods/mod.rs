@@ -38,6 +38,7 @@ use serde::de::DeserializeOwned;
 
 use crate::codec::{Decoder, Encoder};
 use crate::config::{Config, MethodConfig};
+use crate::cost::{Cost, DESCRIBE_COSTS, PAIR_COSTS};
 use crate::dataset::Shape;
 use crate::pair_library;
 use crate::pairwise::{self, PairRecords, Pairs, Record, pairwise};
@@ -223,6 +224,10 @@ pub struct Computed {
     pub pairs: PairCounts,
     /// Pairs whose solver did not converge.
     pub non_converged: usize,
+    /// What describing the shapes cost, where it is known (by whichever run described them).
+    pub describe_cost: Cost,
+    /// What computing the pairs cost, where it is known (by whichever runs computed them).
+    pub pair_cost: Cost,
 }
 
 impl PairCounts {
@@ -265,6 +270,14 @@ impl Computed {
             pairs: parts
                 .iter()
                 .fold(PairCounts::default(), |sum, p| sum.plus(p.pairs)),
+            // The parts describe by the same keys, so their describes are one method's.
+            describe_cost: parts
+                .first()
+                .map(|p| p.describe_cost.clone())
+                .unwrap_or_default(),
+            pair_cost: parts
+                .iter()
+                .fold(Cost::default(), |sum, p| sum.plus(&p.pair_cost)),
         }
     }
 }
@@ -388,7 +401,9 @@ pub(crate) fn describe_all<M: Method>(
         .map(|shape| read_description(method, shape, context.cache))
         .collect();
     let read_back = descriptions.iter().filter(|d| d.is_some()).count();
+    let to_describe: Vec<bool> = descriptions.iter().map(Option::is_none).collect();
     stage.set_length(shapes.len() as u64, read_back as u64);
+    let describing = Instant::now();
     let described = descriptions
         .par_iter_mut()
         .zip(shapes.par_iter())
@@ -400,8 +415,18 @@ pub(crate) fn describe_all<M: Method>(
             stage.inc(1);
             Ok(())
         });
+    let seconds = describing.elapsed().as_secs_f64();
     stage.finish();
     described?;
+    // Each shape described here costs the stage's core-seconds shared evenly.
+    let each = Cost::measured(shapes.len() - read_back, seconds).share(1);
+    for (shape, _) in shapes.iter().zip(to_describe).filter(|(_, new)| *new) {
+        each.write(
+            context.cache,
+            DESCRIBE_COSTS,
+            &description_key(method, shape),
+        )?;
+    }
     descriptions
         .into_iter()
         .collect::<Option<Vec<_>>>()
@@ -474,17 +499,26 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     let run_key = sha256_hex(key.as_bytes());
     let hashes: Vec<String> = shapes.iter().map(|s| s.hash.clone()).collect();
     let total = Pairs::all(n, symmetric).list.len();
-    let finish =
-        |records: PairRecords<M::Record>, pairs: PairCounts, describe_seconds: f64| Computed {
-            directed: records.directed_matrix_by(|r| method.distance(r)),
-            non_converged: records.non_converged(),
-            records: Arc::new(records),
-            run_key: run_key.clone(),
-            pair_identity: pair_identity.clone(),
-            describe_seconds,
-            compare_seconds: started.elapsed().as_secs_f64() - describe_seconds,
-            pairs,
-        };
+    let finish = |records: PairRecords<M::Record>,
+                  pairs: PairCounts,
+                  describe_seconds: f64,
+                  pair_cost: Cost| Computed {
+        directed: records.directed_matrix_by(|r| method.distance(r)),
+        non_converged: records.non_converged(),
+        records: Arc::new(records),
+        run_key: run_key.clone(),
+        pair_identity: pair_identity.clone(),
+        describe_seconds,
+        compare_seconds: started.elapsed().as_secs_f64() - describe_seconds,
+        pairs,
+        // Whichever run described a shape (this one, a shard, a run of another config whose
+        // method describes by the same key) kept the cost beside the description.
+        describe_cost: shapes.iter().fold(Cost::default(), |sum, shape| {
+            let key = description_key(method, shape);
+            sum.plus(&Cost::read(context.cache, DESCRIBE_COSTS, &key))
+        }),
+        pair_cost,
+    };
     if let Work::Describe(_) = context.work {
         describe_all(method, context)?;
         let seconds = started.elapsed().as_secs_f64();
@@ -492,6 +526,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
             PairRecords::empty(n, symmetric),
             PairCounts::default(),
             seconds,
+            Cost::default(),
         ));
     }
     let cached = context.cache.get("pairs", &run_key, |bytes| {
@@ -501,7 +536,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         Work::Shard(shard) => Some(shard),
         _ => None,
     };
-    let pairs = Pairs::of_shard(n, symmetric, shard);
+    let pairs = shard::pairs(n, symmetric, shard);
     if let Some(records) = cached {
         // A shard counts its own pairs only.
         let counts = PairCounts {
@@ -511,9 +546,11 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         };
         // Also for entries read back, so that entries written before the library are indexed.
         pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
-        return Ok(finish(records, counts, 0.0));
+        let cost = Cost::read(context.cache, PAIR_COSTS, &run_key);
+        return Ok(finish(records, counts, 0.0, cost));
     }
-    let mut known = pair_library::recall::<M::Record>(
+    // Each known pair with the key of the entry it comes from, whose cost it carries.
+    let (mut known, mut origin) = pair_library::recall::<M::Record>(
         context.cache,
         &pair_identity,
         &run_key,
@@ -522,12 +559,15 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     );
     let n_library = known.len();
     let mut of_shards = HashSet::new();
-    for (_, records) in shard::finished_records::<M::Record>(context.cache, &run_key, n, symmetric)
+    for (shard, records) in
+        shard::finished_records::<M::Record>(context.cache, &run_key, n, symmetric)
     {
+        let entry_key = shard::records_key(&run_key, shard);
         for (pair, record) in records {
             if let Entry::Vacant(entry) = known.entry(pair) {
                 entry.insert(record);
                 of_shards.insert(pair);
+                origin.insert(pair, entry_key.clone());
             }
         }
     }
@@ -547,7 +587,12 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
                 resumed: checkpointed,
                 ..PairCounts::default()
             };
-            return Ok(finish(PairRecords::empty(n, symmetric), counts, 0.0));
+            return Ok(finish(
+                PairRecords::empty(n, symmetric),
+                counts,
+                0.0,
+                Cost::default(),
+            ));
         }
         Work::Merge(count) => {
             let mut unfinished: Vec<usize> = pairs
@@ -594,23 +639,37 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
     let stage = context
         .progress
         .stage(&format!("{name} compare"), what, pairs.list.len());
+    let comparing = Instant::now();
     let run = pairwise(&pairs, &checkpoint, &run_key, known, &stage, |i, j| {
         no_panic(|| method.compare(&descriptions[i], &descriptions[j], (i, j), inputs))
             .with_context(|| format!("{name}: {} against {}", shapes[i].name, shapes[j].name))
     })?;
-    match shard {
-        Some(shard) => context.cache.put(
-            "shard-pairs",
-            &shard::records_key(&run_key, shard),
-            &shard::encode_records(n, symmetric, &run.records.of(&pairs.list)),
-        )?,
+    // The cost of the records: the pairs computed here, and the shares of the entries the
+    // known pairs came from (pairs resumed from a checkpoint have a cost no run recorded).
+    let mut pair_cost = Cost::measured(run.computed, comparing.elapsed().as_secs_f64());
+    let mut taken: HashMap<&str, usize> = HashMap::new();
+    for entry_key in run.known.iter().filter_map(|pair| origin.get(pair)) {
+        *taken.entry(entry_key.as_str()).or_default() += 1;
+    }
+    for (entry_key, count) in taken {
+        pair_cost = pair_cost.plus(&Cost::read(context.cache, PAIR_COSTS, entry_key).share(count));
+    }
+    let entry_key = match shard {
+        Some(shard) => {
+            let key = shard::records_key(&run_key, shard);
+            let records = shard::encode_records(n, symmetric, &run.records.of(&pairs.list));
+            context.cache.put("shard-pairs", &key, &records)?;
+            key
+        }
         None => {
             context
                 .cache
                 .put("pairs", &run_key, &run.records.encode())?;
             pair_library::remember(context.cache, &pair_identity, &run_key, &hashes, symmetric)?;
+            run_key.clone()
         }
-    }
+    };
+    pair_cost.write(context.cache, PAIR_COSTS, &entry_key)?;
     let _ = std::fs::remove_file(&checkpoint);
     let _ = std::fs::remove_dir(context.out.join("partial"));
     let from_shards = run.known.iter().filter(|p| of_shards.contains(p)).count();
@@ -622,7 +681,7 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
         from_shards,
         from_cache: 0,
     };
-    Ok(finish(run.records, counts, describe_seconds))
+    Ok(finish(run.records, counts, describe_seconds, pair_cost))
 }
 
 /// Where a run that is not a shard checkpoints a method's pairs: in its results folder.
@@ -819,9 +878,42 @@ fn parse_keys<T: DeserializeOwned>(keys: &toml::Table, renamed: &[(&str, &str)])
         .map_err(|e: toml::de::Error| anyhow!("{}", e.to_string().trim().replace('\n', " ")))
 }
 
+/// A method's entry read in its two parts: the sampling keys every method shares, and its own
+/// `Keys` (see [`parse_keys`]). A key that is neither is named as serde names it, with the
+/// sampling keys added to the keys it lists.
+fn parse_entry<T: DeserializeOwned>(
+    keys: &toml::Table,
+    renamed: &[(&str, &str)],
+) -> Result<(sampling::SamplingKeys, T)> {
+    let (shared, own): (toml::Table, toml::Table) = keys
+        .clone()
+        .into_iter()
+        .partition(|(key, _)| sampling::SamplingKeys::NAMES.contains(&key.as_str()));
+    let sampling = parse_keys(&shared, &[])?;
+    let own = parse_keys(&own, renamed).map_err(|e| {
+        let text = e.to_string();
+        if text.contains("unknown field") {
+            anyhow!(
+                "{text} (or one of the sampling keys `{}`)",
+                sampling::SamplingKeys::NAMES.join("`, `")
+            )
+        } else {
+            e
+        }
+    })?;
+    Ok((sampling, own))
+}
+
 /// A `Keys` struct back as a table.
 fn keys_table<T: Serialize>(keys: &T) -> toml::Table {
     toml::Table::try_from(keys).expect("method keys serialise to a table")
+}
+
+/// An entry's two parts back as one table (the resolved config).
+fn entry_table<T: Serialize>(sampling: sampling::SamplingKeys, own: &T) -> toml::Table {
+    let mut table = keys_table(&sampling);
+    table.extend(keys_table(own));
+    table
 }
 
 /// Runs every method of the plan in its order; each one's outcome, in config order, and the

@@ -48,15 +48,42 @@ pub enum Sampling {
     SampleMesh(geodesic::FarthestPointParams),
 }
 
-/// The three keys as a config gives them.
-#[derive(Debug, Clone, Copy, Default)]
+/// The three keys as a config gives them: one definition for every method's entry. An entry is
+/// read in two parts, these keys and the method's own (`methods::parse_entry`), since serde's
+/// `flatten` cannot be combined with `deny_unknown_fields`, which names a mistyped key.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SamplingKeys {
-    /// `sampling`.
+    /// `sampling`: the rule (each method says which it takes, and its default).
+    #[serde(rename = "sampling", skip_serializing_if = "Option::is_none")]
     pub rule: Option<SamplingRule>,
-    /// `n_samples`.
+    /// `n_samples`: points per shape.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub n_samples: Option<usize>,
-    /// `geodesic`.
+    /// `geodesic`: the solver of farthest-point rules.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub geodesic: Option<geodesic::GeodesicMethod>,
+}
+
+impl SamplingKeys {
+    /// The keys' names in an entry.
+    pub const NAMES: [&'static str; 3] = ["sampling", "n_samples", "geodesic"];
+
+    /// Farthest-point samples, for a method that takes that rule only.
+    pub fn farthest_point(self, default_n: usize) -> Result<geodesic::FarthestPointParams> {
+        match Sampling::from_keys(self, &[SamplingRule::FarthestPoint], Some(default_n))? {
+            Sampling::FarthestPoint(params) => Ok(params),
+            other => bail!("farthest-point sampling gave {other:?}"),
+        }
+    }
+
+    /// A sample mesh of farthest-point samples, for a method that takes that rule only.
+    pub fn sample_mesh(self, default_n: usize) -> Result<geodesic::FarthestPointParams> {
+        match Sampling::from_keys(self, &[SamplingRule::SampleMesh], Some(default_n))? {
+            Sampling::SampleMesh(params) => Ok(params),
+            other => bail!("sample-mesh sampling gave {other:?}"),
+        }
+    }
 }
 
 impl Sampling {

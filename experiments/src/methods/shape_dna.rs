@@ -5,8 +5,8 @@
 use anyhow::{Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 
-use super::sampling::{Sampling, SamplingKeys, SamplingRule};
-use super::{Configured, Inputs, Method, Registration, keys_table, parse_keys};
+use super::sampling::{Sampling, SamplingRule};
+use super::{Configured, Inputs, Method, Registration, entry_table, parse_entry};
 use crate::codec::{Decoder, Encoder};
 use crate::dataset::Shape;
 use crate::pairwise::Scalar;
@@ -21,15 +21,6 @@ pub const REGISTRATION: Registration = Registration {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Keys {
-    /// `"full-mesh"` (the default) or `"sample-mesh"` (the paper's).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sampling: Option<SamplingRule>,
-    /// Samples of the sample mesh (the paper: 500); only with `sampling = "sample-mesh"`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    n_samples: Option<usize>,
-    /// The solver of the sampling.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    geodesic: Option<geodesic::GeodesicMethod>,
     /// Nonzero eigenvalues kept (the paper: 20).
     #[serde(skip_serializing_if = "Option::is_none")]
     n_eigenvalues: Option<usize>,
@@ -61,7 +52,7 @@ struct ShapeDna {
 }
 
 fn parse(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured>> {
-    let keys: Keys = parse_keys(
+    let (sampling, keys): (_, Keys) = parse_entry(
         keys,
         &[(
             "subsample",
@@ -69,12 +60,9 @@ fn parse(name: &str, keys: &toml::Table, seed: u64) -> Result<Box<dyn Configured
              (and subsample = 0 is sampling = \"full-mesh\")",
         )],
     )?;
+    // `"full-mesh"` (the default) or `"sample-mesh"` (the paper's, which needs `n_samples`).
     let sampling = Sampling::from_keys(
-        SamplingKeys {
-            rule: keys.sampling,
-            n_samples: keys.n_samples,
-            geodesic: keys.geodesic,
-        },
+        sampling,
         &[SamplingRule::FullMesh, SamplingRule::SampleMesh],
         None,
     )?;
@@ -122,21 +110,20 @@ impl Method for ShapeDna {
         "shape-dna"
     }
     fn resolved(&self) -> toml::Table {
-        let sampling = self.sampling.keys();
         let p = &self.params;
-        keys_table(&Keys {
-            sampling: sampling.rule,
-            n_samples: sampling.n_samples,
-            geodesic: sampling.geodesic,
-            n_eigenvalues: Some(p.n_eigenvalues),
-            lumped_mass: Some(p.lumped_mass),
-            normalize_area: Some(p.normalize_area),
-            reweight: Some(p.reweight),
-            comparison: Some(match p.comparison {
-                descriptors::SpectrumComparison::Euclidean => Comparison::Euclidean,
-                descriptors::SpectrumComparison::Relative => Comparison::Relative,
-            }),
-        })
+        entry_table(
+            self.sampling.keys(),
+            &Keys {
+                n_eigenvalues: Some(p.n_eigenvalues),
+                lumped_mass: Some(p.lumped_mass),
+                normalize_area: Some(p.normalize_area),
+                reweight: Some(p.reweight),
+                comparison: Some(match p.comparison {
+                    descriptors::SpectrumComparison::Euclidean => Comparison::Euclidean,
+                    descriptors::SpectrumComparison::Relative => Comparison::Relative,
+                }),
+            },
+        )
     }
     fn cache_kind(&self) -> &'static str {
         "shape-dna"
