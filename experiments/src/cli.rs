@@ -124,6 +124,16 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Draw a results folder's figures again from its own files (config.toml, shapes.csv,
+    /// summary.csv, distances/): ROC curves, MDS maps, heat maps and sweeps, in the config's
+    /// formats. Needs no cache and no shape data.
+    Plot {
+        /// A results folder (RESULTS/NAME).
+        folder: PathBuf,
+        /// No progress bars.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Show what the mesh layer reads from each file: counts, repairs, components, area.
     Inspect {
         /// Mesh files (OFF, OBJ, PLY).
@@ -268,6 +278,11 @@ fn real_main() -> Result<ExitCode> {
                 !no_morphs,
             )?;
             println!("frontiers in {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot { folder, quiet } => {
+            let figures = run::plot(&folder, quiet)?;
+            println!("{figures} figures drawn in {}", folder.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { files } => Ok(inspect(&files)),

@@ -50,6 +50,29 @@ pub fn npy_bytes(values: &Array2<f64>) -> Vec<u8> {
     bytes
 }
 
+/// The `n` x `n` matrix of a `.npy` file as [`npy_bytes`] (or NumPy, for a C-ordered float64
+/// matrix) writes it; `None` for anything else.
+pub fn npy_matrix(bytes: &[u8], n: usize) -> Option<Array2<f64>> {
+    let rest = bytes.strip_prefix(b"\x93NUMPY\x01\x00")?;
+    let length = u16::from_le_bytes([*rest.first()?, *rest.get(1)?]) as usize;
+    let header = std::str::from_utf8(rest.get(2..2 + length)?).ok()?;
+    let expected = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {n}), }}");
+    let plain = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {n})}}");
+    let header = header.trim_end();
+    if header != expected && header != plain {
+        return None;
+    }
+    let data = rest.get(2 + length..)?;
+    if data.len() != 8 * n * n {
+        return None;
+    }
+    let values = data
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
+        .collect();
+    Array2::from_shape_vec((n, n), values).ok()
+}
+
 /// Writes text atomically.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
     write_atomic(path, text.as_bytes())
@@ -73,5 +96,19 @@ mod tests {
             .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
             .collect();
         assert_eq!(data, [0.0, 1.5, -2.0, 3.0, 4.0, 5.0]);
+    }
+
+    #[test]
+    fn npy_files_read_back() {
+        let values = ndarray::array![[0.0, 1.5], [-2.0, 1e-300]];
+        let bytes = super::npy_bytes(&values);
+        assert_eq!(super::npy_matrix(&bytes, 2), Some(values));
+        assert_eq!(super::npy_matrix(&bytes, 3), None, "another shape");
+        assert_eq!(
+            super::npy_matrix(&bytes[..bytes.len() - 1], 2),
+            None,
+            "torn"
+        );
+        assert_eq!(super::npy_matrix(b"not numpy", 2), None);
     }
 }

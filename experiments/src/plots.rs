@@ -12,6 +12,7 @@ use std::sync::Once;
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -36,20 +37,22 @@ fn register_font() {
     });
 }
 
-/// A palette of distinguishable colours (Tableau 10), cycled.
+/// Distinguishable colours (Tableau 10).
+const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
+/// Colour `k` of the palette, cycled (for classes; curves take a [`pen`]).
 fn palette(k: usize) -> RGBColor {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
     let (r, g, b) = PALETTE[k % PALETTE.len()];
     RGBColor(r, g, b)
 }
@@ -108,18 +111,116 @@ fn png_bytes(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::En
     Ok(bytes)
 }
 
-/// The legend box of a 2-D chart, top right.
-fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-) -> Result<()> {
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)
+/// How curve `k` of `n` is drawn: its own colour (the palette's ten, or `n` evenly spread
+/// hues for more than forty curves) and, past ten, its own dash, so that every legend entry
+/// names one curve (a plot of twelve methods had six colours twice before).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pen {
+    color: RGBColor,
+    /// Dash and gap lengths in pixels; `None` for a solid line.
+    dash: Option<(u32, u32)>,
+}
+
+/// The dashes after solid, for curves past the palette's ten.
+const DASHES: [(u32, u32); 3] = [(10, 5), (2, 4), (18, 6)];
+
+fn pen(k: usize, n: usize) -> Pen {
+    let per_dash = PALETTE.len();
+    if n > per_dash * (1 + DASHES.len()) {
+        // Too many for the palette's colours and dashes: one hue each, dashes alternating.
+        let hue = HSLColor(k as f64 / n as f64, 0.75, 0.42)
+            .to_backend_color()
+            .rgb;
+        let dash = (k % 2 == 1).then_some(DASHES[0]);
+        return Pen {
+            color: RGBColor(hue.0, hue.1, hue.2),
+            dash,
+        };
+    }
+    Pen {
+        color: palette(k),
+        dash: (k >= per_dash).then(|| DASHES[k / per_dash - 1]),
+    }
+}
+
+impl Pen {
+    fn style(self) -> ShapeStyle {
+        self.color.stroke_width(2)
+    }
+
+    /// The polyline through `points` in this pen.
+    fn draw<'a, DB: DrawingBackend + 'a>(
+        self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        points: Vec<(f64, f64)>,
+    ) -> Result<()> {
+        match self.dash {
+            None => chart.draw_series(LineSeries::new(points, self.style())),
+            Some((dash, gap)) => {
+                chart.draw_series(DashedLineSeries::new(points, dash, gap, self.style()))
+            }
+        }
+        .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// What a legend entry shows before its label.
+#[derive(Debug, Clone, Copy)]
+enum Key {
+    /// A filled marker (a class's shapes).
+    Dot(RGBColor),
+    /// A hollow marker (welded shapes).
+    Ring(RGBColor),
+    /// A line (a curve).
+    Line(Pen),
+}
+
+/// Draws the legend in a column at the right of `area`, as wide as its longest label, and
+/// returns the area left for the chart: outside the plot, a legend hides no data.
+fn legend_column<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Key)],
+) -> Result<DrawingArea<DB, Shift>> {
+    if entries.is_empty() {
+        return Ok(area.clone());
+    }
+    let font = TextStyle::from((FONT, 14).into_font());
+    let widest = entries
+        .iter()
+        .map(|(label, _)| area.estimate_text_size(label, &font).map_or(0, |(w, _)| w))
+        .max()
+        .unwrap_or(0);
+    let (width, _) = area.dim_in_pixel();
+    let column = (widest + 52).min(width / 2);
+    let (chart, legend) = area.split_horizontally(width - column);
+    let row = 22;
+    for (k, (label, key)) in entries.iter().enumerate() {
+        let y = 56 + row * k as i32;
+        let (x0, x1) = (6, 34);
+        match *key {
+            Key::Dot(color) => legend.draw(&Circle::new((20, y), 5, color.filled())),
+            Key::Ring(color) => legend.draw(&Circle::new((20, y), 5, color.stroke_width(2))),
+            Key::Line(pen) => match pen.dash {
+                None => legend.draw(&PathElement::new(vec![(x0, y), (x1, y)], pen.style())),
+                Some((dash, gap)) => legend.draw(&DashedPathElement::new(
+                    vec![(x0, y), (x1, y)],
+                    dash,
+                    gap,
+                    pen.style(),
+                )),
+            },
+        }
+        .map_err(err)?;
+        let style = font
+            .clone()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        legend
+            .draw(&Text::new(label.clone(), (x1 + 8, y), style))
+            .map_err(err)?;
+    }
+    Ok(chart)
 }
 
 fn sorted_classes(matrix: &DistanceMatrix) -> Vec<String> {
@@ -153,7 +254,17 @@ impl Figure for MdsMap<'_> {
         let n = self.matrix.len();
         let xs: Vec<f64> = (0..n).map(|i| coordinate(i, 0)).collect();
         let ys: Vec<f64> = (0..n).map(|i| coordinate(i, 1)).collect();
-        let mut chart = ChartBuilder::on(area)
+        let classes = sorted_classes(self.matrix);
+        let mut entries: Vec<(String, Key)> = classes
+            .iter()
+            .enumerate()
+            .map(|(k, class)| (class.clone(), Key::Dot(palette(k))))
+            .collect();
+        if self.matrix.welded().iter().any(|&w| w) {
+            entries.push(("welded".into(), Key::Ring(BLACK)));
+        }
+        let plot = legend_column(area, &entries)?;
+        let mut chart = ChartBuilder::on(&plot)
             .caption(&self.title, (FONT, 20))
             .margin(12)
             .x_label_area_size(30)
@@ -166,7 +277,7 @@ impl Figure for MdsMap<'_> {
             .label_style((FONT, 13))
             .draw()
             .map_err(err)?;
-        for (k, class) in sorted_classes(self.matrix).iter().enumerate() {
+        for (k, class) in classes.iter().enumerate() {
             let color = palette(k);
             let members: Vec<usize> = (0..n)
                 .filter(|&i| &self.matrix.classes()[i] == class)
@@ -175,18 +286,14 @@ impl Figure for MdsMap<'_> {
                 .iter()
                 .filter(|&&i| !self.matrix.welded()[i])
                 .map(|&i| Circle::new((xs[i], ys[i]), 6, color.filled()));
-            chart
-                .draw_series(solid)
-                .map_err(err)?
-                .label(class.as_str())
-                .legend(move |(x, y)| Circle::new((x, y), 5, color.filled()));
+            chart.draw_series(solid).map_err(err)?;
             let hollow = members
                 .iter()
                 .filter(|&&i| self.matrix.welded()[i])
                 .map(|&i| Circle::new((xs[i], ys[i]), 6, color.stroke_width(2)));
             chart.draw_series(hollow).map_err(err)?;
         }
-        draw_legend(&mut chart)
+        Ok(())
     }
 }
 
@@ -205,7 +312,7 @@ pub fn mds_map(
     render(
         stem,
         formats,
-        (800, 700),
+        (950, 700),
         &MdsMap {
             title,
             matrix,
@@ -244,7 +351,18 @@ impl Figure for RocPlot<'_> {
         } else {
             (0.0..1.0, "FAR")
         };
-        let mut chart = ChartBuilder::on(area)
+        let n = self.curves.len();
+        let entries: Vec<(String, Key)> = self
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(k, (name, curve))| {
+                let label = format!("{name} (EER {:.2}%)", 100.0 * curve.eer);
+                (label, Key::Line(pen(k, n)))
+            })
+            .collect();
+        let plot = legend_column(area, &entries)?;
+        let mut chart = ChartBuilder::on(&plot)
             .caption("ROC: false rejection against false acceptance", (FONT, 20))
             .margin(12)
             .x_label_area_size(40)
@@ -274,19 +392,12 @@ impl Figure for RocPlot<'_> {
         chart
             .draw_series(LineSeries::new(diagonal, BLACK.mix(0.3)))
             .map_err(err)?;
-        for (k, (name, curve)) in self.curves.iter().enumerate() {
-            let color = palette(k);
+        for (k, (_, curve)) in self.curves.iter().enumerate() {
             let points: Vec<(f64, f64)> =
                 curve.points.iter().map(|p| (far(p.far), p.frr)).collect();
-            chart
-                .draw_series(LineSeries::new(points, color.stroke_width(2)))
-                .map_err(err)?
-                .label(format!("{name} (EER {:.2}%)", 100.0 * curve.eer))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+            pen(k, n).draw(&mut chart, points)?;
         }
-        draw_legend(&mut chart)
+        Ok(())
     }
 }
 
@@ -297,7 +408,7 @@ pub fn roc_plot(
     curves: &[(String, RocCurve)],
     log_far: bool,
 ) -> Result<()> {
-    render(stem, formats, (750, 700), &RocPlot { curves, log_far })
+    render(stem, formats, (1000, 700), &RocPlot { curves, log_far })
 }
 
 struct HeatMap<'a> {
@@ -471,7 +582,12 @@ impl Figure for FrontierPlot<'_> {
             .collect();
         let xs: Vec<f64> = logs.iter().flatten().map(|p| p.0).collect();
         let ys: Vec<f64> = logs.iter().flatten().map(|p| p.1).collect();
-        let mut chart = ChartBuilder::on(area)
+        let n = self.curves.len();
+        let entries: Vec<(String, Key)> = (self.curves.iter().enumerate())
+            .map(|(k, (name, _))| (name.clone(), Key::Line(pen(k, n))))
+            .collect();
+        let plot = legend_column(area, &entries)?;
+        let mut chart = ChartBuilder::on(&plot)
             .caption(
                 format!(
                     "{}: Pareto frontiers (terms / probe diameter²)",
@@ -493,20 +609,18 @@ impl Figure for FrontierPlot<'_> {
             .light_line_style(BLACK.mix(0.05))
             .draw()
             .map_err(err)?;
-        for (k, ((name, _), points)) in self.curves.iter().zip(&logs).enumerate() {
-            let color = palette(k);
+        for (k, points) in logs.iter().enumerate() {
+            let pen = pen(k, n);
+            pen.draw(&mut chart, points.clone())?;
             chart
-                .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
-                .map_err(err)?
-                .label(name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-            chart
-                .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| Circle::new(p, 3, pen.color.filled())),
+                )
                 .map_err(err)?;
         }
-        draw_legend(&mut chart)
+        Ok(())
     }
 }
 
@@ -517,7 +631,7 @@ pub fn frontier_plot(
     method: &str,
     curves: &[(String, Vec<(f64, f64)>)],
 ) -> Result<()> {
-    render(stem, formats, (800, 650), &FrontierPlot { method, curves })
+    render(stem, formats, (1000, 650), &FrontierPlot { method, curves })
 }
 
 struct MorphPicture<'a> {
@@ -617,13 +731,16 @@ pub struct SweepPoint {
     pub eer: f64,
     /// EER in % without the welded variants, if there are any.
     pub eer_unwelded: Option<f64>,
-    /// Describe and compare seconds.
-    pub seconds: f64,
+    /// What the time panel shows: the method's cost a pair in core-seconds, or the describe
+    /// and compare seconds of this run (the sweep's `cost_desc` says which).
+    pub cost: f64,
 }
 
 struct SweepPlot<'a> {
     title: String,
     x_desc: String,
+    /// The time panel's axis: what the points' `cost` is.
+    cost_desc: String,
     /// Whether x is an index into the labels (names, not numbers).
     categorical: bool,
     points: &'a [SweepPoint],
@@ -655,7 +772,7 @@ impl Figure for SweepPlot<'_> {
             }
         };
         let panels: [(&DrawingArea<DB, Shift>, &str); 2] =
-            [(&left, "EER %"), (&right, "time per method (s)")];
+            [(&left, "EER %"), (&right, self.cost_desc.as_str())];
         for (panel, (side, y_desc)) in panels.into_iter().enumerate() {
             let series: Vec<(String, Vec<(f64, f64)>)> = if panel == 0 {
                 let mut series = vec![(
@@ -673,8 +790,8 @@ impl Figure for SweepPlot<'_> {
                 series
             } else {
                 vec![(
-                    "time".to_string(),
-                    self.points.iter().map(|p| (p.x, p.seconds)).collect(),
+                    self.cost_desc.clone(),
+                    self.points.iter().map(|p| (p.x, p.cost)).collect(),
                 )]
             };
             let ys: Vec<f64> = series
@@ -682,7 +799,12 @@ impl Figure for SweepPlot<'_> {
                 .flat_map(|(_, s)| s.iter().map(|p| p.1))
                 .collect();
             let top = ys.iter().cloned().fold(0.0, f64::max).max(1e-9) * 1.1;
-            let mut chart = ChartBuilder::on(side)
+            let n = series.len();
+            let entries: Vec<(String, Key)> = (series.iter().enumerate())
+                .map(|(k, (name, _))| (name.clone(), Key::Line(pen(k, n))))
+                .collect();
+            let plot = legend_column(side, &entries)?;
+            let mut chart = ChartBuilder::on(&plot)
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(55)
@@ -699,39 +821,39 @@ impl Figure for SweepPlot<'_> {
                 mesh.x_labels(self.points.len() * 2 + 1);
             }
             mesh.draw().map_err(err)?;
-            for (k, (name, points)) in series.into_iter().enumerate() {
-                let color = palette(k);
+            for (k, (_, points)) in series.into_iter().enumerate() {
+                let pen = pen(k, n);
+                pen.draw(&mut chart, points.clone())?;
                 chart
-                    .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
-                    .map_err(err)?
-                    .label(name)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-                chart
-                    .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                    .draw_series(
+                        points
+                            .iter()
+                            .map(|&p| Circle::new(p, 4, pen.color.filled())),
+                    )
                     .map_err(err)?;
             }
-            draw_legend(&mut chart)?;
         }
         Ok(())
     }
 }
 
-/// EER (and without welded variants) and time against a swept parameter, in two panels.
+/// EER (and without welded variants) and cost (or time) against a swept parameter, in two
+/// panels.
 pub fn sweep_plot(
     stem: &Path,
     formats: &[String],
     title: &str,
     x_desc: &str,
+    cost_desc: &str,
     categorical: bool,
     points: &[SweepPoint],
 ) -> Result<()> {
     let figure = SweepPlot {
         title: title.to_string(),
         x_desc: x_desc.to_string(),
+        cost_desc: cost_desc.to_string(),
         categorical,
         points,
     };
-    render(stem, formats, (1100, 500), &figure)
+    render(stem, formats, (1400, 500), &figure)
 }

@@ -49,19 +49,51 @@ struct MethodResult {
     /// directed one), of which the costs are a part.
     n_shapes: usize,
     n_pairs: usize,
+    /// Core-seconds a shape described and a pair of the matrix, where known (from the costs,
+    /// or from `summary.csv` for `tisim plot`).
+    per_shape: Option<f64>,
+    per_pair: Option<f64>,
 }
 
 impl MethodResult {
-    /// Core-seconds a shape described, where known.
-    fn per_shape(&self) -> Option<f64> {
-        self.describe_cost.per_item()
+    /// A method's symmetric matrix scored (ROC with and without the welded shapes, retrieval),
+    /// with nothing known yet of how it was computed.
+    fn scored(name: String, matrix: eval::DistanceMatrix) -> Result<MethodResult> {
+        let roc = eval::roc_curve(&matrix).with_context(|| format!("ROC of {name}"))?;
+        let unwelded = matrix.subset(|i| !matrix.welded()[i]);
+        let roc_unwelded = if unwelded.len() < matrix.len() {
+            eval::roc_curve(&unwelded).ok()
+        } else {
+            None
+        };
+        Ok(MethodResult {
+            retrieval: eval::retrieval_scores(&matrix),
+            n_shapes: matrix.len(),
+            n_pairs: matrix.len() * matrix.len().saturating_sub(1) / 2,
+            name,
+            matrix,
+            roc,
+            roc_unwelded,
+            describe_seconds: 0.0,
+            compare_seconds: 0.0,
+            pairs: PairCounts::default(),
+            non_converged: 0,
+            compare_key: String::new(),
+            describe_cost: Cost::default(),
+            pair_cost: Cost::default(),
+            per_shape: None,
+            per_pair: None,
+        })
     }
 
-    /// Core-seconds a pair of the matrix, where known: a pair record's cost times the records
-    /// of a pair (a joint method of several starts keeps one a start).
-    fn per_pair(&self) -> Option<f64> {
+    /// Sets the costs a shape and a pair from `describe_cost` and `pair_cost`: a pair of the
+    /// matrix costs a record's cost times its records (a joint method of several starts keeps
+    /// one a start).
+    fn with_costs(mut self) -> MethodResult {
         let records_a_pair = self.pairs.total as f64 / self.n_pairs.max(1) as f64;
-        Some(self.pair_cost.per_item()? * records_a_pair)
+        self.per_shape = self.describe_cost.per_item();
+        self.per_pair = self.pair_cost.per_item().map(|c| c * records_a_pair);
+        self
     }
 }
 
@@ -152,60 +184,17 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     }
 
     let started = Instant::now();
-    if config.output.plots && !results.is_empty() {
-        let mapped = config.output.mapped(&results);
-        let bar = progress.stage(
-            "plots",
-            "drawing ROC curves, MDS maps and heat maps",
-            mapped.len() + 1,
-        );
-        let curves: Vec<(String, eval::RocCurve)> = results
-            .iter()
-            .map(|r| (r.name.clone(), r.roc.clone()))
-            .collect();
-        plots::roc_plot(&out.join("roc"), &config.output.formats, &curves, false)?;
-        if config.output.roc_log_far {
-            plots::roc_plot(&out.join("roc-log"), &config.output.formats, &curves, true)?;
-        }
-        bar.inc(1);
-        for r in mapped {
-            let embedding = eval::classical_mds(&r.matrix, 2)?;
-            plots::mds_map(
-                &out.join(format!("mds-{}", r.name)),
-                &config.output.formats,
-                &r.name,
-                &r.matrix,
-                &embedding,
-            )?;
-            plots::heat_map(
-                &out.join(format!("heatmap-{}", r.name)),
-                &config.output.formats,
-                &r.name,
-                &r.matrix,
-            )?;
-            bar.inc(1);
-        }
-        bar.finish();
+    if config.output.plots {
+        draw_figures(&config, &results, &out, &progress)?;
     }
     stages.push(("plots".into(), started.elapsed().as_secs_f64()));
 
     write_text(&out.join("summary.csv"), &summary_csv(&results))?;
-    let sweeps = sweeps(&config, &results);
-    for sweep in &sweeps {
+    for sweep in &sweeps(&config, &results) {
         write_text(
             &out.join(format!("sweep-{}.csv", sweep.name)),
             &sweep_csv(sweep),
         )?;
-        if config.output.plots {
-            plots::sweep_plot(
-                &out.join(format!("sweep-{}", sweep.name)),
-                &config.output.formats,
-                &format!("{}: EER and time against {}", sweep.name, sweep.key),
-                &sweep.x_desc(),
-                !sweep.numeric,
-                &sweep.points,
-            )?;
-        }
     }
     let mut summary = summary_md(&results, true);
     for (name, reason) in &failures {
@@ -214,7 +203,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     write_text(&out.join("summary.md"), &summary)?;
     write_text(
         &out.join("report.md"),
-        &report_md(&config, &shapes, &results, &sweeps),
+        &report_md(&config, &shapes, &results, &sweeps(&config, &results)),
     )?;
     let mut manifest = manifest(&config, config_path, &shapes, &results, &stages);
     manifest["cache_damaged"] = json!(cache.damaged());
@@ -243,6 +232,162 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         );
     }
     Ok(out)
+}
+
+/// The figures of a results folder: the ROC curves, each method's MDS map and heat map, and
+/// each sweep's plot, in the config's formats.
+fn draw_figures(
+    config: &Config,
+    results: &[MethodResult],
+    out: &Path,
+    progress: &Progress,
+) -> Result<()> {
+    if results.is_empty() {
+        return Ok(());
+    }
+    let mapped = config.output.mapped(results);
+    let sweeps = sweeps(config, results);
+    let bar = progress.stage(
+        "plots",
+        "drawing ROC curves, MDS maps, heat maps and sweeps",
+        mapped.len() + 1 + sweeps.len(),
+    );
+    let formats = &config.output.formats;
+    let curves: Vec<(String, eval::RocCurve)> = results
+        .iter()
+        .map(|r| (r.name.clone(), r.roc.clone()))
+        .collect();
+    plots::roc_plot(&out.join("roc"), formats, &curves, false)?;
+    if config.output.roc_log_far {
+        plots::roc_plot(&out.join("roc-log"), formats, &curves, true)?;
+    }
+    bar.inc(1);
+    for r in mapped {
+        let embedding = eval::classical_mds(&r.matrix, 2)?;
+        let stem = out.join(format!("mds-{}", r.name));
+        plots::mds_map(&stem, formats, &r.name, &r.matrix, &embedding)?;
+        let stem = out.join(format!("heatmap-{}", r.name));
+        plots::heat_map(&stem, formats, &r.name, &r.matrix)?;
+        bar.inc(1);
+    }
+    for sweep in &sweeps {
+        plots::sweep_plot(
+            &out.join(format!("sweep-{}", sweep.name)),
+            formats,
+            &format!("{}: EER and cost against {}", sweep.name, sweep.key),
+            &sweep.x_desc(),
+            sweep.cost_desc(),
+            !sweep.numeric,
+            &sweep.points,
+        )?;
+        bar.inc(1);
+    }
+    bar.finish();
+    Ok(())
+}
+
+/// `tisim plot FOLDER`: draws a results folder's figures again from its own files (its
+/// resolved config, `shapes.csv`, `summary.csv` and the symmetric matrices in `distances/`),
+/// with no cache, data or computation beyond the ROC curves and MDS maps: a folder that
+/// travelled (or was made by an older tisim) gets today's figures. Returns the figures' count.
+pub fn plot(folder: &Path, quiet: bool) -> Result<usize> {
+    let config = Config::load(&folder.join("config.toml"))?;
+    let read = |file: &str| {
+        let path = folder.join(file);
+        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))
+    };
+    let shapes = read("shapes.csv")?;
+    let mut names = Vec::new();
+    let (mut classes, mut welded) = (Vec::new(), Vec::new());
+    for (k, line) in shapes.lines().enumerate().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let [_, name, class, is_welded, ..] = fields[..] else {
+            bail!(
+                "{}: line {}: too few columns",
+                folder.join("shapes.csv").display(),
+                k + 1
+            );
+        };
+        names.push(name.to_string());
+        classes.push(class.to_string());
+        welded.push(is_welded == "true");
+    }
+    let summary = read("summary.csv")?;
+    let mut lines = summary.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name);
+    let (Some(describe), Some(compare)) = (column("describe_seconds"), column("compare_seconds"))
+    else {
+        bail!(
+            "{}: not a tisim summary (no time columns)",
+            folder.join("summary.csv").display()
+        );
+    };
+    let mut results = Vec::new();
+    for line in lines {
+        let fields: Vec<&str> = line.split(',').collect();
+        let name = fields[0].to_string();
+        let seconds = |k: usize| {
+            fields
+                .get(k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(0.0)
+        };
+        let values = read_matrix(&folder.join("distances"), &name, names.len())?;
+        let matrix =
+            eval::DistanceMatrix::new(names.clone(), classes.clone(), welded.clone(), values)
+                .with_context(|| format!("{}: distances/{name}", folder.display()))?;
+        let cost = |column_name: &str| {
+            let k = column(column_name)?;
+            fields.get(k)?.parse::<f64>().ok()
+        };
+        let mut result = MethodResult::scored(name, matrix)?;
+        result.describe_seconds = seconds(describe);
+        result.compare_seconds = seconds(compare);
+        result.per_shape = cost("core_seconds_per_shape");
+        result.per_pair = cost("core_seconds_per_pair");
+        results.push(result);
+    }
+    draw_figures(&config, &results, folder, &Progress::new(quiet))?;
+    let roc = 1 + usize::from(config.output.roc_log_far);
+    let per_format =
+        roc + 2 * config.output.mapped(&results).len() + sweeps(&config, &results).len();
+    Ok(per_format * config.output.formats.len())
+}
+
+/// A method's symmetric matrix from a results folder's `distances/`: the `.npy` file (exact)
+/// where there is one, else the CSV (written to full precision).
+fn read_matrix(distances: &Path, name: &str, n: usize) -> Result<ndarray::Array2<f64>> {
+    let npy = distances.join(format!("{name}.npy"));
+    if let Ok(bytes) = std::fs::read(&npy) {
+        return crate::outputs::npy_matrix(&bytes, n)
+            .with_context(|| format!("{}: not a {n} x {n} float64 matrix", npy.display()));
+    }
+    let csv = distances.join(format!("{name}.csv"));
+    let text = std::fs::read_to_string(&csv)
+        .with_context(|| format!("no distances of {name} in {}", distances.display()))?;
+    let mut values = ndarray::Array2::zeros((n, n));
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    if rows.len() != n {
+        bail!("{}: {} rows for {n} shapes", csv.display(), rows.len());
+    }
+    for (i, row) in rows.iter().enumerate() {
+        let cells: Vec<&str> = row.split(',').skip(1).collect();
+        if cells.len() != n {
+            bail!(
+                "{}: row {} has {} values for {n} shapes",
+                csv.display(),
+                i + 1,
+                cells.len()
+            );
+        }
+        for (j, cell) in cells.iter().enumerate() {
+            values[[i, j]] = cell.parse().with_context(|| {
+                format!("{}: row {}: {cell:?} is no number", csv.display(), i + 1)
+            })?;
+        }
+    }
+    Ok(values)
 }
 
 /// A merge writes the whole result or nothing: with shards of `count` unfinished, it names
@@ -561,30 +706,18 @@ fn finish_method(
         }
     }
 
-    let roc = eval::roc_curve(&symmetric).with_context(|| format!("ROC of {name}"))?;
-    let unwelded = symmetric.subset(|i| !symmetric.welded()[i]);
-    let roc_unwelded = if unwelded.len() < symmetric.len() {
-        eval::roc_curve(&unwelded).ok()
-    } else {
-        None
-    };
-    let retrieval = eval::retrieval_scores(&symmetric);
     Ok(MethodResult {
-        name,
-        matrix: symmetric,
-        roc,
-        roc_unwelded,
-        retrieval,
         describe_seconds: computed.describe_seconds,
         compare_seconds: computed.compare_seconds,
         pairs: computed.pairs,
         non_converged: computed.non_converged,
         compare_key: method.compare_key(),
-        n_shapes: shapes.len(),
         n_pairs: shapes.len() * (shapes.len() - 1) / if method.is_symmetric() { 2 } else { 1 },
         describe_cost: computed.describe_cost,
         pair_cost: computed.pair_cost,
-    })
+        ..MethodResult::scored(name, symmetric)?
+    }
+    .with_costs())
 }
 
 fn shapes_csv(shapes: &[Shape]) -> String {
@@ -690,7 +823,8 @@ fn summary_csv(results: &[MethodResult]) -> String {
     let mut text = String::from(
         "method,eer_percent,eer_unwelded_percent,auc,nearest_neighbor,first_tier,second_tier,dcg,describe_seconds,compare_seconds,core_seconds_per_shape,core_seconds_per_pair\n",
     );
-    let known = |x: Option<f64>| x.map(|x| format!("{x:.4}")).unwrap_or_default();
+    // Costs to full precision: `tisim plot` draws the sweeps' cost panels from them.
+    let known = |x: Option<f64>| x.map(|x| format!("{x}")).unwrap_or_default();
     for r in results {
         text.push_str(&format!(
             "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{},{}\n",
@@ -707,8 +841,8 @@ fn summary_csv(results: &[MethodResult]) -> String {
             r.retrieval.dcg,
             r.describe_seconds,
             r.compare_seconds,
-            known(r.per_shape()),
-            known(r.per_pair()),
+            known(r.per_shape),
+            known(r.per_pair),
         ));
     }
     text
@@ -752,11 +886,7 @@ fn summary_md(results: &[MethodResult], timings: bool) -> String {
                 text.push_str(&format!(" {seconds:.1} |"));
             }
             let cost = |x: Option<f64>| x.map_or("–".to_string(), significant);
-            text.push_str(&format!(
-                " {} | {} |",
-                cost(r.per_shape()),
-                cost(r.per_pair())
-            ));
+            text.push_str(&format!(" {} | {} |", cost(r.per_shape), cost(r.per_pair)));
         }
         text.push('\n');
     }
@@ -838,9 +968,22 @@ struct Sweep {
     points: Vec<plots::SweepPoint>,
     /// The methods' names, beside `points`.
     methods: Vec<String>,
+    /// Each method's time in this run and its cost a pair where known, beside `points`.
+    seconds: Vec<(f64, Option<f64>)>,
+    /// Whether the points' `cost` is the cost a pair (every member's is known), else the
+    /// time of this run.
+    by_cost: bool,
 }
 
 impl Sweep {
+    fn cost_desc(&self) -> &'static str {
+        if self.by_cost {
+            "cost a pair (core-s)"
+        } else {
+            "time of this run (s)"
+        }
+    }
+
     fn x_desc(&self) -> String {
         if self.log_axis {
             format!("log10 {}", self.key)
@@ -884,6 +1027,7 @@ fn sweeps(config: &Config, results: &[MethodResult]) -> Vec<Sweep> {
             let log_axis = numeric && lo > 0.0 && hi >= 10.0 * lo;
             let mut points = Vec::new();
             let mut methods = Vec::new();
+            let mut seconds = Vec::new();
             for (k, ((method, value), number)) in members.iter().zip(&numbers).enumerate() {
                 let Some(r) = results.iter().find(|r| &r.name == method) else {
                     continue;
@@ -898,9 +1042,18 @@ fn sweeps(config: &Config, results: &[MethodResult]) -> Vec<Sweep> {
                     x,
                     eer: 100.0 * r.roc.eer,
                     eer_unwelded: r.roc_unwelded.as_ref().map(|c| 100.0 * c.eer),
-                    seconds: r.describe_seconds + r.compare_seconds,
+                    cost: r.per_pair.unwrap_or(r.describe_seconds + r.compare_seconds),
                 });
                 methods.push(method.clone());
+                seconds.push((r.describe_seconds + r.compare_seconds, r.per_pair));
+            }
+            // What each member costs a pair, where every member's records say; else (records
+            // from before they kept costs) the time of this run.
+            let by_cost = seconds.iter().all(|(_, c)| c.is_some());
+            if !by_cost {
+                for (point, (time, _)) in points.iter_mut().zip(&seconds) {
+                    point.cost = *time;
+                }
             }
             Sweep {
                 name,
@@ -909,6 +1062,8 @@ fn sweeps(config: &Config, results: &[MethodResult]) -> Vec<Sweep> {
                 log_axis,
                 points,
                 methods,
+                seconds,
+                by_cost,
             }
         })
         .filter(|s| !s.points.is_empty())
@@ -917,18 +1072,20 @@ fn sweeps(config: &Config, results: &[MethodResult]) -> Vec<Sweep> {
 
 fn sweep_csv(sweep: &Sweep) -> String {
     let mut text = format!(
-        "{},method,eer_percent,eer_unwelded_percent,seconds\n",
+        "{},method,eer_percent,eer_unwelded_percent,seconds,core_seconds_per_pair\n",
         sweep.key
     );
-    for (p, method) in sweep.points.iter().zip(&sweep.methods) {
+    for ((p, method), (time, per_pair)) in
+        sweep.points.iter().zip(&sweep.methods).zip(&sweep.seconds)
+    {
         text.push_str(&format!(
-            "{},{method},{:.2},{},{:.2}\n",
+            "{},{method},{:.2},{},{time:.2},{}\n",
             p.label,
             p.eer,
             p.eer_unwelded
                 .map(|e| format!("{e:.2}"))
                 .unwrap_or_default(),
-            p.seconds
+            per_pair.map(|c| format!("{c:.6}")).unwrap_or_default()
         ));
     }
     text
@@ -1103,8 +1260,8 @@ fn manifest(
             "cost": {
                 "describe": r.describe_cost.report(r.n_shapes),
                 "pairs": r.pair_cost.report(r.pairs.total),
-                "core_seconds_per_shape": r.per_shape(),
-                "core_seconds_per_pair": r.per_pair(),
+                "core_seconds_per_shape": r.per_shape,
+                "core_seconds_per_pair": r.per_pair,
             },
             "eer": r.roc.eer,
             "auc": r.roc.auc,

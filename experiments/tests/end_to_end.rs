@@ -392,6 +392,48 @@ fn a_tiny_run_writes_a_sound_and_reproducible_results_folder() {
     };
     assert_eq!(cost_columns(&warm), cost_columns(&summary), "{warm}");
     assert!(!warm.contains("| – |"), "{warm}");
+
+    // `tisim plot` draws the same figures again from the folder alone.
+    let figures = |folder: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut found: Vec<(String, Vec<u8>)> = std::fs::read_dir(folder)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "png" || e == "svg"))
+            .map(|p| {
+                (
+                    p.file_name().unwrap().to_string_lossy().to_string(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        found.sort();
+        found
+    };
+    let drawn = figures(&folder);
+    assert!(
+        drawn.iter().any(|(f, _)| f.starts_with("sweep-")),
+        "{drawn:?}"
+    );
+    for (file, _) in &drawn {
+        std::fs::remove_file(folder.join(file)).unwrap();
+    }
+    let moved = dir.join("elsewhere");
+    std::fs::rename(&folder, &moved).unwrap();
+    let output = tisim(&["plot", "elsewhere", "-q"], &dir);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        stdout.starts_with(&format!("{} figures drawn", drawn.len())),
+        "{stdout}"
+    );
+    assert!(
+        figures(&moved) == drawn,
+        "tisim plot draws the run's figures byte for byte"
+    );
 }
 
 #[test]
