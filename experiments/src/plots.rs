@@ -857,3 +857,58 @@ pub fn sweep_plot(
     };
     render(stem, formats, (1400, 500), &figure)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_curve_has_its_own_pen() {
+        for n in [1, 6, 10, 12, 28, 40, 41, 100] {
+            let pens: Vec<Pen> = (0..n).map(|k| pen(k, n)).collect();
+            for (a, first) in pens.iter().enumerate() {
+                for second in &pens[a + 1..] {
+                    assert_ne!(first, second, "{n} curves");
+                }
+            }
+        }
+        assert_eq!(pen(3, 12).dash, None, "the first ten solid");
+        assert!(pen(11, 12).dash.is_some());
+    }
+
+    #[test]
+    fn the_legend_stands_beside_the_chart() {
+        register_font();
+        let size = (600u32, 300u32);
+        let mut rgb = vec![255u8; 3 * (size.0 * size.1) as usize];
+        let entries = [
+            (
+                "a much longer label than the others".to_string(),
+                Key::Line(pen(0, 2)),
+            ),
+            ("b".to_string(), Key::Dot(palette(1))),
+            ("welded".to_string(), Key::Ring(BLACK)),
+        ];
+        let chart_width;
+        {
+            let area = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+            let chart = legend_column(&area, &entries).unwrap();
+            chart_width = chart.dim_in_pixel().0;
+            area.present().unwrap();
+        }
+        assert!(
+            chart_width > size.0 / 2 && chart_width < size.0,
+            "{chart_width}"
+        );
+        // Everything the legend drew lies right of the chart's area.
+        let drawn_x = (0..size.1 as usize).flat_map(|y| {
+            let rgb = &rgb;
+            (0..size.0 as usize).filter(move |&x| {
+                let at = 3 * (y * size.0 as usize + x);
+                rgb[at..at + 3] != [255, 255, 255]
+            })
+        });
+        let leftmost = drawn_x.min().expect("the legend drew something");
+        assert!(leftmost as u32 >= chart_width, "{leftmost} < {chart_width}");
+    }
+}

@@ -292,6 +292,9 @@ fn draw_figures(
 /// travelled (or was made by an older tisim) gets today's figures. Returns the figures' count.
 pub fn plot(folder: &Path, quiet: bool) -> Result<usize> {
     let config = Config::load(&folder.join("config.toml"))?;
+    // The names a figure's file takes: a folder from elsewhere is checked as a config is.
+    crate::config::check_method_names(&config.methods)
+        .with_context(|| format!("{}", folder.join("config.toml").display()))?;
     let read = |file: &str| {
         let path = folder.join(file);
         std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))
@@ -327,6 +330,8 @@ pub fn plot(folder: &Path, quiet: bool) -> Result<usize> {
     for line in lines {
         let fields: Vec<&str> = line.split(',').collect();
         let name = fields[0].to_string();
+        let at = folder.join("summary.csv");
+        crate::config::check_plain_name(&format!("{}: method", at.display()), &name)?;
         let seconds = |k: usize| {
             fields
                 .get(k)

@@ -612,6 +612,51 @@ fn names_that_would_leave_the_results_folder_are_refused() {
     let error = String::from_utf8_lossy(&output.stderr);
     assert!(error.contains("--partition"), "{error}");
     assert_eq!(files_under(&dir), ["tiny.toml"], "nothing written");
+    // tisim pareto names a pair's files by its shapes, whose names come from the files'.
+    let pareto = dir.join("pareto");
+    std::fs::create_dir_all(&pareto).unwrap();
+    let tetrahedron =
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    for file in [".hidden.off", "tet.off"] {
+        std::fs::write(pareto.join(file), tetrahedron).unwrap();
+    }
+    let config = "name = \"ok\"\n[dataset]\nkind = \"files\"\n[[dataset.sources]]\nglob = \"*.off\"\n[[methods]]\nkind = \"joint\"\nn_samples = 20\nn_probe = 10\n";
+    std::fs::write(pareto.join("p.toml"), config).unwrap();
+    let args = [
+        "pareto",
+        "p.toml",
+        "--pairs",
+        ".hidden:tet",
+        "--data-dir",
+        ".",
+        "--results",
+        "r",
+        "-q",
+    ];
+    let output = tisim(&args, &pareto);
+    let error = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        error.contains("--pairs") && error.contains("starts with '.'"),
+        "{error}"
+    );
+    assert!(
+        !pareto.join("r/ok/pareto/morphs").exists(),
+        "no pair's files written"
+    );
+    // A results folder from elsewhere names its figures by its summary's methods.
+    let folder = dir.join("folder");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(folder.join("config.toml"), d2).unwrap();
+    std::fs::write(folder.join("shapes.csv"), "index,name,class,welded\n").unwrap();
+    let summary = "method,eer_percent,describe_seconds,compare_seconds\n../../evil,1,0,0\n";
+    std::fs::write(folder.join("summary.csv"), summary).unwrap();
+    let output = tisim(&["plot", "folder", "-q"], &dir);
+    let error = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        error.contains("summary.csv: method") && error.contains("plain name"),
+        "{error}"
+    );
+    assert_eq!(files_under(&folder).len(), 3, "nothing written");
 }
 
 #[test]
