@@ -26,10 +26,13 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../../geodesic/benches/shared/reference_field.rs"]
+mod reference_field;
 
 use std::time::Instant;
 
 use gmds::{GmdsParams, embed, intrinsic_distance};
+use reference_field::{REFERENCE_SOURCES, reference_field_ms};
 
 /// TOSCA's classes (issue 11's targets): each every pose of the class, consecutive poses
 /// paired. The first three pairs (`GMDS_BENCH_PAIRS=3`, the default) are the figures quoted;
@@ -360,32 +363,9 @@ fn main() {
     interpolation_errors(&data);
 }
 
-/// Sources of the reference timing.
-const REFERENCE_SOURCES: usize = 15;
 /// The david0 field of the quiet moment when GMDS's time targets were set (docs/benchmarks.md's geodesic
 /// table, `cargo bench -p geodesic`).
 const TARGET_FIELD_MS: f64 = 16.9;
-
-/// The median time of one full fast-marching field on david0, in ms, on the calling thread.
-fn reference_field_ms(data: &std::path::Path) -> f64 {
-    use geodesic::DistanceSolver;
-    let (mesh, _) = mesh::read_mesh(
-        &data.join("tosca/david0.off"),
-        &mesh::RepairOptions::default(),
-    )
-    .unwrap();
-    let solver = geodesic::FastMarching::new(&mesh);
-    let n = mesh.n_vertices();
-    let times: Vec<f64> = (0..REFERENCE_SOURCES)
-        .map(|k| {
-            let t = Instant::now();
-            let field = solver.distances(&[k * n / REFERENCE_SOURCES], &geodesic::Stop::NEVER);
-            std::hint::black_box(field);
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    median(&times)
-}
 
 /// Every start of the embedding of `x`'s probe into `y` refined (`GMDS_BENCH_STARTS=1`), with
 /// its stress and error: whether a start nearer the truth ended at a higher stress than the

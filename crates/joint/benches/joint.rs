@@ -14,6 +14,8 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../../geodesic/benches/shared/reference_field.rs"]
+mod reference_field;
 
 use std::time::Instant;
 
@@ -61,6 +63,12 @@ fn main() {
     }
     let coarse = number("JOINT_COARSE").map(|n| n as usize);
     println!("{params:?} coarse level: {coarse:?}");
+    // The currency of the times, before and after the pairs (the fits run on this thread).
+    let reference_before = reference_field::reference_field_ms(&data);
+    println!(
+        "reference: one fast-marching field on david0, this thread: {reference_before:.1} ms (median of {} sources)\n",
+        reference_field::REFERENCE_SOURCES
+    );
     let lambdas = default_lambdas();
     println!(
         "| probe → model | ms one λ (λ=1) | ms frontier | outer iterations | ms per outer iteration | paths | closest points | inner solver | evaluations per outer | λ-norm | area | equal | utopia |"
@@ -119,10 +127,16 @@ fn main() {
     }
     one.sort_by(f64::total_cmp);
     whole.sort_by(f64::total_cmp);
+    let reference_after = reference_field::reference_field_ms(&data);
+    let field = 0.5 * (reference_before + reference_after);
+    let (one, whole) = (one[one.len() / 2], whole[whole.len() / 2]);
     println!(
-        "\nmedian: one λ {:.1} ms, 13-point frontier {:.1} ms (targets 50 ms and 500 ms)",
-        one[one.len() / 2],
-        whole[whole.len() / 2]
+        "\nmedian: one λ {one:.1} ms, 13-point frontier {whole:.1} ms (targets 50 ms and 500 ms)"
+    );
+    println!(
+        "reference after the pairs: {reference_after:.1} ms; in fields of {field:.1} ms: one λ {:.2}, a 13-point frontier {:.1} (issue 45's target for a frontier from one start: 5)",
+        one / field,
+        whole / field
     );
     println!(
         "outer iterations whose full step raised the true cost (the safeguard halves those): {rises} of {outer} ({:.0}%), safeguard {}",
