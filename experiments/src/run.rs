@@ -183,14 +183,15 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
         write_text(&out.join("welds.csv"), &welds_csv(&shapes))?;
     }
 
+    let sweeps = sweeps(&config, &results);
     let started = Instant::now();
     if config.output.plots {
-        draw_figures(&config, &results, &out, &progress)?;
+        draw_figures(&config, &results, &sweeps, &out, &progress)?;
     }
     stages.push(("plots".into(), started.elapsed().as_secs_f64()));
 
     write_text(&out.join("summary.csv"), &summary_csv(&results))?;
-    for sweep in &sweeps(&config, &results) {
+    for sweep in &sweeps {
         write_text(
             &out.join(format!("sweep-{}.csv", sweep.name)),
             &sweep_csv(sweep),
@@ -203,7 +204,7 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
     write_text(&out.join("summary.md"), &summary)?;
     write_text(
         &out.join("report.md"),
-        &report_md(&config, &shapes, &results, &sweeps(&config, &results)),
+        &report_md(&config, &shapes, &results, &sweeps),
     )?;
     let mut manifest = manifest(&config, config_path, &shapes, &results, &stages);
     manifest["cache_damaged"] = json!(cache.damaged());
@@ -235,18 +236,18 @@ pub fn run(config_path: &Path, options: &RunOptions) -> Result<PathBuf> {
 }
 
 /// The figures of a results folder: the ROC curves, each method's MDS map and heat map, and
-/// each sweep's plot, in the config's formats.
+/// each sweep's plot, in the config's formats; how many files it wrote.
 fn draw_figures(
     config: &Config,
     results: &[MethodResult],
+    sweeps: &[Sweep],
     out: &Path,
     progress: &Progress,
-) -> Result<()> {
+) -> Result<usize> {
     if results.is_empty() {
-        return Ok(());
+        return Ok(0);
     }
     let mapped = config.output.mapped(results);
-    let sweeps = sweeps(config, results);
     let bar = progress.stage(
         "plots",
         "drawing ROC curves, MDS maps, heat maps and sweeps",
@@ -270,7 +271,7 @@ fn draw_figures(
         plots::heat_map(&stem, formats, &r.name, &r.matrix)?;
         bar.inc(1);
     }
-    for sweep in &sweeps {
+    for sweep in sweeps {
         plots::sweep_plot(
             &out.join(format!("sweep-{}", sweep.name)),
             formats,
@@ -283,7 +284,8 @@ fn draw_figures(
         bar.inc(1);
     }
     bar.finish();
-    Ok(())
+    let stems = 1 + usize::from(config.output.roc_log_far) + 2 * mapped.len() + sweeps.len();
+    Ok(stems * formats.len())
 }
 
 /// `tisim plot FOLDER`: draws a results folder's figures again from its own files (its
@@ -353,11 +355,8 @@ pub fn plot(folder: &Path, quiet: bool) -> Result<usize> {
         result.per_pair = cost("core_seconds_per_pair");
         results.push(result);
     }
-    draw_figures(&config, &results, folder, &Progress::new(quiet))?;
-    let roc = 1 + usize::from(config.output.roc_log_far);
-    let per_format =
-        roc + 2 * config.output.mapped(&results).len() + sweeps(&config, &results).len();
-    Ok(per_format * config.output.formats.len())
+    let sweeps = sweeps(&config, &results);
+    draw_figures(&config, &results, &sweeps, folder, &Progress::new(quiet))
 }
 
 /// A method's symmetric matrix from a results folder's `distances/`: the `.npy` file (exact)

@@ -71,6 +71,10 @@ formats = ["png"]
 roc_log_far = true
 "#;
 
+/// A tetrahedron as an OFF file, for configs of files.
+const TETRAHEDRON: &str =
+    "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
 fn tisim(args: &[&str], dir: &Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_tisim"))
         .args(args)
@@ -615,10 +619,8 @@ fn names_that_would_leave_the_results_folder_are_refused() {
     // tisim pareto names a pair's files by its shapes, whose names come from the files'.
     let pareto = dir.join("pareto");
     std::fs::create_dir_all(&pareto).unwrap();
-    let tetrahedron =
-        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
     for file in [".hidden.off", "tet.off"] {
-        std::fs::write(pareto.join(file), tetrahedron).unwrap();
+        std::fs::write(pareto.join(file), TETRAHEDRON).unwrap();
     }
     let config = "name = \"ok\"\n[dataset]\nkind = \"files\"\n[[dataset.sources]]\nglob = \"*.off\"\n[[methods]]\nkind = \"joint\"\nn_samples = 20\nn_probe = 10\n";
     std::fs::write(pareto.join("p.toml"), config).unwrap();
@@ -783,10 +785,8 @@ fn config_errors_name_the_key() {
 #[test]
 fn matrices_are_written_in_the_formats_asked_for() {
     let dir = temp_dir("e2e", "matrices");
-    let tetrahedron =
-        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
     for name in ["tet0.off", "tet1.off", "cone0.off", "cone1.off"] {
-        std::fs::write(dir.join(name), tetrahedron).unwrap();
+        std::fs::write(dir.join(name), TETRAHEDRON).unwrap();
     }
     let run = |matrices: &str| {
         let config = format!(
@@ -828,11 +828,9 @@ fn a_source_scale_multiplies_before_the_normalisation() {
     let dir = temp_dir("e2e", "source-scale");
     std::fs::create_dir_all(dir.join("a")).unwrap();
     std::fs::create_dir_all(dir.join("b")).unwrap();
-    let tetrahedron =
-        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-    std::fs::write(dir.join("a/tet.off"), tetrahedron).unwrap();
-    std::fs::write(dir.join("a/tet2.off"), tetrahedron).unwrap();
-    std::fs::write(dir.join("b/tet.off"), tetrahedron).unwrap();
+    std::fs::write(dir.join("a/tet.off"), TETRAHEDRON).unwrap();
+    std::fs::write(dir.join("a/tet2.off"), TETRAHEDRON).unwrap();
+    std::fs::write(dir.join("b/tet.off"), TETRAHEDRON).unwrap();
     let shapes = |scale: &str| -> Vec<serde_json::Value> {
         let config = format!(
             "name = \"scaled\"\n[dataset]\nkind = \"files\"\n\
