@@ -143,6 +143,15 @@ fn main() {
         100.0 * rises as f64 / outer.max(1) as f64,
         if params.safeguard { "on" } else { "off" }
     );
+    // Every bit of every frontier, so that a change meant to keep the outputs shows it did.
+    let bits = frontiers
+        .iter()
+        .flat_map(|(_, f)| f.points.iter())
+        .flat_map(|p| [p.terms.intrinsic, p.terms.extrinsic])
+        .fold(0xcbf2_9ce4_8422_2325_u64, |hash, x| {
+            (hash ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3)
+        });
+    println!("digest of the frontiers' bits (an FNV-style hash of d_int, d_ext by pair and λ): {bits:016x}");
     println!("\nfrontiers (d_int, d_ext) / diameter², by λ:");
     print!("| pair |");
     for l in &lambdas {

@@ -181,10 +181,8 @@ type Evaluated = (Vec<f64>, f64, Vec<f64>);
 #[derive(Default)]
 struct Scratch {
     lengths: Vec<f64>,
-    distances: Vec<f64>,
-    weights: Vec<f64>,
     edge_gradient: Vec<f64>,
-    below: Vec<f64>,
+    rows: [Vec<f64>; 2],
 }
 
 impl<'a> InnerProblem<'a> {
@@ -240,19 +238,14 @@ impl<'a> InnerProblem<'a> {
         s.edge_gradient.resize(edges.len(), 0.0);
         let intrinsic = match self.intrinsic {
             IntrinsicTerm::Global => {
-                s.distances.resize(n * n, 0.0);
-                self.fixed.forest.path_lengths(&s.lengths, &mut s.distances);
                 let scale = 2.0 / (n * n) as f64;
-                s.weights.clear();
-                let mut sum = 0.0;
-                for (d, r) in s.distances.iter().zip(&probe.reference) {
-                    let residual = d - r;
-                    sum += residual * residual;
-                    s.weights.push(scale * residual);
-                }
-                self.fixed
-                    .forest
-                    .edge_weights(&s.weights, &mut s.below, &mut s.edge_gradient);
+                let sum = self.fixed.forest.residuals(
+                    &s.lengths,
+                    &probe.reference,
+                    scale,
+                    &mut s.rows,
+                    &mut s.edge_gradient,
+                );
                 sum / (n * n) as f64
             }
             IntrinsicTerm::Local => {

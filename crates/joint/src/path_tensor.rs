@@ -62,6 +62,11 @@ impl Graph {
 const NONE: u32 = u32::MAX;
 
 /// One shortest-path tree per source: the path tensor 𝓘 of eq. 22 without forming it.
+///
+/// Each tree is kept in settling order, every point by its position in that order: the passes
+/// down and up a tree then read their rows front to back, with one indirection (the parent's
+/// position) instead of two (the point, then its parent), and do the same arithmetic in the
+/// same order as passes over points would.
 #[derive(Debug, Clone)]
 pub(crate) struct PathForest {
     n: usize,
@@ -69,10 +74,10 @@ pub(crate) struct PathForest {
     order: Vec<u32>,
     /// How many points each source reaches (the length of its row of `order`).
     reached: Vec<u32>,
-    /// Row `s`: each point's parent on the tree of `s`.
-    parent: Vec<u32>,
-    /// Row `s`: the edge from each point to its parent.
-    parent_edge: Vec<u32>,
+    /// Row `s`: for the point at each position of `order`, its parent's position.
+    parent_at: Vec<u32>,
+    /// Row `s`: for the point at each position of `order`, the edge to its parent.
+    edge_at: Vec<u32>,
 }
 
 #[derive(PartialEq)]
@@ -99,32 +104,40 @@ impl PathForest {
             n,
             order: vec![NONE; n * n],
             reached: vec![0; n],
-            parent: vec![NONE; n * n],
-            parent_edge: vec![NONE; n * n],
+            parent_at: vec![NONE; n * n],
+            edge_at: vec![NONE; n * n],
         };
         let mut distances = vec![f64::INFINITY; n * n];
         let mut heap = BinaryHeap::new();
-        let mut settled = vec![false; n];
+        // Per source: each point's position in the settling order (NONE until settled), and
+        // its parent and the edge to it so far.
+        let mut position = vec![NONE; n];
+        let mut parent = vec![NONE; n];
+        let mut parent_edge = vec![NONE; n];
         for s in 0..n {
             let row = s * n;
-            settled.fill(false);
+            position.fill(NONE);
             distances[row + s] = 0.0;
             heap.push(Entry(0.0, s as u32));
             let mut count = 0;
             while let Some(Entry(d, v)) = heap.pop() {
                 let v = v as usize;
-                if settled[v] {
+                if position[v] != NONE {
                     continue;
                 }
-                settled[v] = true;
+                position[v] = count as u32;
                 forest.order[row + count] = v as u32;
+                if v != s {
+                    forest.parent_at[row + count] = position[parent[v] as usize];
+                    forest.edge_at[row + count] = parent_edge[v];
+                }
                 count += 1;
                 for (w, e) in graph.neighbours(v) {
                     let candidate = d + lengths[e];
-                    if !settled[w] && candidate < distances[row + w] {
+                    if position[w] == NONE && candidate < distances[row + w] {
                         distances[row + w] = candidate;
-                        forest.parent[row + w] = v as u32;
-                        forest.parent_edge[row + w] = e as u32;
+                        parent[w] = v as u32;
+                        parent_edge[w] = e as u32;
                         heap.push(Entry(candidate, w as u32));
                     }
                 }
@@ -145,22 +158,91 @@ impl PathForest {
         Some((s, seen.iter().position(|&r| !r).expect("one is missing")))
     }
 
-    /// `D̂ = 𝓘 D` (eq. 22): the lengths of the forest's fixed paths with the edge `lengths`,
-    /// into `out` (`n × n`, row by row).
-    pub(crate) fn path_lengths(&self, lengths: &[f64], out: &mut [f64]) {
+    /// The positions `1..reached` of source `s`'s tree: each position, the point there, its
+    /// parent's position and the edge to the parent.
+    fn tree(&self, s: usize) -> impl DoubleEndedIterator<Item = [usize; 4]> + '_ {
+        let row = s * self.n;
+        (1..self.reached[s] as usize).map(move |k| {
+            [
+                k,
+                self.order[row + k] as usize,
+                self.parent_at[row + k] as usize,
+                self.edge_at[row + k] as usize,
+            ]
+        })
+    }
+
+    /// The global intrinsic term with 𝓘 fixed, one row at a time so that each stays in cache:
+    /// the fixed paths' lengths `D̂ = 𝓘 D` with the edge `lengths` (eq. 22), the sum of the
+    /// squared residuals `(d̂_ij − r_ij)²` against `reference` (`n × n`, row by row), returned,
+    /// and `Σ_ij w_ij 𝓘_ijkl` with `w = scale (d̂ − r)` added to `out` (eq. 26, one entry per
+    /// edge). The same arithmetic in the same order as [`PathForest::path_lengths`], a sum over
+    /// the residuals row by row and [`PathForest::edge_weights`], so the same bits, without
+    /// their `n × n` intermediates. Every source must reach every point (a probe's graph is
+    /// connected).
+    pub(crate) fn residuals(
+        &self,
+        lengths: &[f64],
+        reference: &[f64],
+        scale: f64,
+        scratch: &mut [Vec<f64>; 2],
+        out: &mut [f64],
+    ) -> f64 {
         let n = self.n;
+        let [by_position, by_point] = scratch;
+        by_position.resize(n, 0.0);
+        by_point.resize(n, 0.0);
+        let mut sum = 0.0;
         for s in 0..n {
             let row = s * n;
-            let order = &self.order[row..row + self.reached[s] as usize];
+            debug_assert_eq!(self.reached[s] as usize, n, "a connected graph");
+            by_position[0] = 0.0;
+            by_point[s] = 0.0;
+            for [k, v, parent, edge] in self.tree(s) {
+                let length = by_position[parent] + lengths[edge];
+                by_position[k] = length;
+                by_point[v] = length;
+            }
+            for (d, r) in by_point.iter_mut().zip(&reference[row..row + n]) {
+                let residual = *d - r;
+                sum += residual * residual;
+                *d = scale * residual;
+            }
+            let order = &self.order[row..row + n];
+            for (below, &v) in by_position.iter_mut().zip(order) {
+                *below = by_point[v as usize];
+            }
+            for [k, _, parent, edge] in self.tree(s).rev() {
+                let below = by_position[k];
+                out[edge] += below;
+                by_position[parent] += below;
+            }
+        }
+        sum
+    }
+
+    /// [`PathForest::residuals`]'s first step on its own (its test's oracle).
+    #[cfg(test)]
+    /// `D̂ = 𝓘 D` (eq. 22): the lengths of the forest's fixed paths with the edge `lengths`,
+    /// into `out` (`n × n`, row by row). `scratch` holds `n` values.
+    pub(crate) fn path_lengths(&self, lengths: &[f64], scratch: &mut Vec<f64>, out: &mut [f64]) {
+        let n = self.n;
+        scratch.resize(n, 0.0);
+        for s in 0..n {
+            let row = s * n;
+            // By position: the length of the path to the point settled there.
+            scratch[0] = 0.0;
             out[row + s] = 0.0;
-            for &v in &order[1..] {
-                let v = v as usize;
-                let parent = self.parent[row + v] as usize;
-                out[row + v] = out[row + parent] + lengths[self.parent_edge[row + v] as usize];
+            for [k, v, parent, edge] in self.tree(s) {
+                let length = scratch[parent] + lengths[edge];
+                scratch[k] = length;
+                out[row + v] = length;
             }
         }
     }
 
+    /// [`PathForest::residuals`]'s last step on its own (its test's oracle).
+    #[cfg(test)]
     /// `Σ_ij w_ij 𝓘_ijkl` for every edge kl (eq. 26 contracted with the weights `w`, `n × n`
     /// row by row), added to `out` (one entry per edge). `scratch` holds `n` values.
     pub(crate) fn edge_weights(&self, weights: &[f64], scratch: &mut Vec<f64>, out: &mut [f64]) {
@@ -168,15 +250,15 @@ impl PathForest {
         scratch.resize(n, 0.0);
         for s in 0..n {
             let row = s * n;
+            // By position: the summed weight of the point settled there and every point below.
             let order = &self.order[row..row + self.reached[s] as usize];
-            for &v in order {
-                scratch[v as usize] = weights[row + v as usize];
+            for (k, &v) in order.iter().enumerate() {
+                scratch[k] = weights[row + v as usize];
             }
-            for &v in order[1..].iter().rev() {
-                let v = v as usize;
-                let below = scratch[v];
-                out[self.parent_edge[row + v] as usize] += below;
-                scratch[self.parent[row + v] as usize] += below;
+            for [k, _, parent, edge] in self.tree(s).rev() {
+                let below = scratch[k];
+                out[edge] += below;
+                scratch[parent] += below;
             }
         }
     }
@@ -200,12 +282,12 @@ mod tests {
         assert_eq!(d[2], 1.5);
         assert_eq!(d[4 + 3], 2.0);
         let mut again = vec![0.0; 16];
-        forest.path_lengths(&lengths, &mut again);
+        forest.path_lengths(&lengths, &mut Vec::new(), &mut again);
         assert_eq!(again, d);
         // Longer chord: the fixed paths keep it although a shorter path exists now.
         let mut longer = lengths.clone();
         longer[4] = 2.5;
-        forest.path_lengths(&longer, &mut again);
+        forest.path_lengths(&longer, &mut Vec::new(), &mut again);
         assert_eq!(again[2], 2.5);
     }
 
@@ -218,17 +300,61 @@ mod tests {
         // Slow oracle: walk every path back to its source.
         let mut oracle = vec![0.0; 5];
         for s in 0..4 {
+            let row = &forest.order[4 * s..4 * s + 4];
+            let position = |v: usize| row.iter().position(|&w| w as usize == v).unwrap();
             for t in 0..4 {
-                let mut v = t;
-                while v != s {
-                    oracle[forest.parent_edge[s * 4 + v] as usize] += 1.0;
-                    v = forest.parent[s * 4 + v] as usize;
+                let mut at = position(t);
+                while row[at] as usize != s {
+                    oracle[forest.edge_at[4 * s + at] as usize] += 1.0;
+                    at = forest.parent_at[4 * s + at] as usize;
                 }
             }
         }
         assert_eq!(counts, oracle);
         // Five one-edge pairs and one two-edge pair (1–3), both ways.
         assert_eq!(counts.iter().sum::<f64>(), 14.0);
+    }
+
+    /// The fused pass against its three steps one after another, to the bit, on random
+    /// connected graphs with random lengths.
+    #[test]
+    fn residuals_are_the_three_steps_to_the_bit() {
+        let mut rng = mesh::SplitMix64::new(5);
+        for _ in 0..20 {
+            let n = 2 + rng.below(30);
+            // A path through every point (connected), and random chords.
+            let mut edges: Vec<[u32; 2]> = (1..n as u32).map(|v| [v - 1, v]).collect();
+            for _ in 0..rng.below(3 * n) {
+                let (a, b) = (rng.below(n) as u32, rng.below(n) as u32);
+                if a != b {
+                    edges.push([a, b]);
+                }
+            }
+            let graph = Graph::new(n, &edges);
+            let lengths: Vec<f64> = edges.iter().map(|_| 0.1 + rng.next_f64()).collect();
+            let (forest, _) = PathForest::shortest(&graph, &lengths);
+            let moved: Vec<f64> = lengths.iter().map(|l| l * (0.5 + rng.next_f64())).collect();
+            let reference: Vec<f64> = (0..n * n).map(|_| 3.0 * rng.next_f64()).collect();
+            let scale = 0.37;
+            let mut distances = vec![0.0; n * n];
+            forest.path_lengths(&moved, &mut Vec::new(), &mut distances);
+            let mut sum = 0.0;
+            let weights: Vec<f64> = distances
+                .iter()
+                .zip(&reference)
+                .map(|(d, r)| {
+                    sum += (d - r) * (d - r);
+                    scale * (d - r)
+                })
+                .collect();
+            let mut expected = vec![0.0; edges.len()];
+            forest.edge_weights(&weights, &mut Vec::new(), &mut expected);
+            let mut got = vec![0.0; edges.len()];
+            let fused =
+                forest.residuals(&moved, &reference, scale, &mut Default::default(), &mut got);
+            assert_eq!(fused.to_bits(), sum.to_bits());
+            assert_eq!(got, expected);
+        }
     }
 
     #[test]
