@@ -45,6 +45,8 @@ pub struct Model {
     small_tree: KdTree<f64, 3>,
     small_groups: Vec<Vec<u32>>,
     small_radius: f64,
+    /// Each triangle's radius about its centre (the mean of its corners).
+    radii: Vec<f64>,
     /// The rest (long bridges, slivers): tested on every query.
     large: Vec<u32>,
 }
@@ -99,9 +101,10 @@ impl Model {
         // Triangles up to four times the median size go in the tree; a sample mesh has few
         // larger ones (bridges of welds, slivers), and testing those always keeps queries exact
         // without widening every search to the largest triangle.
-        let mut radii: Vec<f64> = spheres.iter().map(|s| s.1).collect();
-        radii.sort_by(f64::total_cmp);
-        let small_radius = 4.0 * radii[radii.len() / 2];
+        let radii: Vec<f64> = spheres.iter().map(|s| s.1).collect();
+        let mut sorted = radii.clone();
+        sorted.sort_by(f64::total_cmp);
+        let small_radius = 4.0 * sorted[sorted.len() / 2];
         let (small, large): (Vec<u32>, Vec<u32>) =
             (0..triangles.len() as u32).partition(|&t| spheres[t as usize].1 <= small_radius);
         let centres: Vec<[f64; 3]> = small.iter().map(|&t| spheres[t as usize].0).collect();
@@ -121,6 +124,7 @@ impl Model {
             small_tree,
             small_groups,
             small_radius,
+            radii,
             large,
         })
     }
@@ -161,10 +165,20 @@ impl Model {
             .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
         let triangles = candidates
             .iter()
-            .flat_map(|c| &self.small_groups[c.item as usize])
-            .chain(&self.large)
-            .map(|&t| t as usize);
-        for t in triangles {
+            .flat_map(|c| {
+                self.small_groups[c.item as usize]
+                    .iter()
+                    .map(|&t| (t as usize, c.distance.sqrt()))
+            })
+            .chain(self.large.iter().map(|&t| (t as usize, 0.0)));
+        for (t, to_centre) in triangles {
+            // A triangle lies within its radius of its centre, so none of it is nearer than
+            // `to_centre - radius`; one that far beyond the best (with a margin far above the
+            // rounding of either distance) cannot win, and skipping it changes no result.
+            let beyond = to_centre - self.radii[t];
+            if beyond > 0.0 && beyond * beyond > best_d2 * (1.0 + 1e-9) {
+                continue;
+            }
             let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
             let (q, inside) = closest_in_triangle(z, a, b, c);
             let d2 = vec3::dot(vec3::sub(q, z), vec3::sub(q, z));
