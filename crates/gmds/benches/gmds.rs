@@ -211,6 +211,7 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut timings: Vec<(&str, f64, f64)> = Vec::new();
+    let mut digest = 0xcbf2_9ce4_8422_2325_u64;
     for (set, classes) in [
         ("all TOSCA", CLASSES.as_slice()),
         ("held out (Sumner)", HELD_OUT.as_slice()),
@@ -254,6 +255,11 @@ fn main() {
                 let pair =
                     single.install(|| intrinsic_distance(&x.model, &y.model, &params).unwrap());
                 class_pair.push(t.elapsed().as_secs_f64() * 1e3);
+                // Every bit of both results (Debug prints each number so that it reads back
+                // exactly), so that a change meant to keep the outputs shows it did.
+                digest = format!("{e:?}{pair:?}").bytes().fold(digest, |hash, b| {
+                    (hash ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+                });
                 // The pair's maps (the record the runner keeps and the joint distance starts
                 // from): φ of x's probe into y, ψ of y's probe into x, each scored the same way.
                 let probe_y = common::probe_file_vertices(y, params.n_probe);
@@ -346,6 +352,9 @@ fn main() {
             }
         }
     }
+    println!(
+        "\ndigest of every embedding's and pair's bits (an FNV-1a hash of their Debug text): {digest:016x}"
+    );
     let reference_after = single.install(|| reference_field_ms(&data));
     let reference = 0.5 * (reference_before + reference_after);
     println!(

@@ -479,10 +479,11 @@ fn coarse_level<'a>(
                     if coarse.contains(&i) {
                         return points[i];
                     }
-                    solver.vertex_costs(i, &mut scratch.costs, &mut scratch.pairs);
-                    let v = (0..model.n_vertices())
-                        .min_by(|&a, &b| scratch.costs[a].total_cmp(&scratch.costs[b]))
-                        .expect("samples");
+                    // Costs are finite (so are the model's distances): some sample is
+                    // below infinity.
+                    let v = solver
+                        .best_vertex(i, f64::INFINITY, &mut scratch.pairs)
+                        .unwrap_or(0);
                     model.vertex_point(v)
                 })
                 .collect()
@@ -687,8 +688,18 @@ impl<'a> Solver<'a> {
         sum
     }
 
-    /// Point i's share of the stress at every sample (infinite at samples in no triangle).
-    fn vertex_costs(&self, i: usize, costs: &mut Vec<f64>, pairs: &mut Vec<(usize, f64, f64)>) {
+    /// The sample where point i's share of the stress is least and below `bound`, the first
+    /// such in sample order, among samples in a triangle; `None` if no sample is below it.
+    ///
+    /// A sample's sum is abandoned once it reaches the least so far: its terms are not
+    /// negative, so the rest could not bring it below, and the sample found is the one the
+    /// full sums give.
+    fn best_vertex(
+        &self,
+        i: usize,
+        bound: f64,
+        pairs: &mut Vec<(usize, f64, f64)>,
+    ) -> Option<usize> {
         let n = self.points.len();
         pairs.clear();
         pairs.extend(
@@ -697,17 +708,21 @@ impl<'a> Solver<'a> {
                 .filter(|&&j| j != i)
                 .map(|&j| (j, self.fit.target[[i, j]], self.fit.weight[[i, j]])),
         );
-        costs.clear();
-        costs.extend(self.fields.chunks_exact(n).enumerate().map(|(v, fields)| {
+        let mut best = (bound, None);
+        'samples: for (v, fields) in self.fields.chunks_exact(n).enumerate() {
             if !self.model.is_in_triangle(v) {
-                return f64::INFINITY;
+                continue;
             }
             let mut c = 0.0;
             for &(j, delta, w) in pairs.iter() {
                 c += w * self.fit.cost.of(self.rule.at_vertex(fields[j]) - delta);
+                if c >= best.0 {
+                    continue 'samples;
+                }
             }
-            c
-        }));
+            best = (c, Some(v));
+        }
+        best.1
     }
 
     /// The stress of the points in play.
@@ -722,14 +737,7 @@ impl<'a> Solver<'a> {
     /// Moves point i to the sample of least stress if that is lower than where it is.
     fn jump(&mut self, i: usize, scratch: &mut Scratch) -> bool {
         let here = self.point_cost(i, self.points[i]);
-        self.vertex_costs(i, &mut scratch.costs, &mut scratch.pairs);
-        let mut best = (here * (1.0 - 1e-9), None);
-        for (v, &c) in scratch.costs.iter().enumerate() {
-            if c < best.0 {
-                best = (c, Some(v));
-            }
-        }
-        match best.1 {
+        match self.best_vertex(i, here * (1.0 - 1e-9), &mut scratch.pairs) {
             Some(v) => {
                 self.set(i, self.model.vertex_point(v));
                 true
@@ -968,7 +976,6 @@ fn field(runs: &[&[f64]; 3], j: usize) -> [f64; 3] {
 /// Buffers reused by the sweeps over all samples.
 #[derive(Default)]
 struct Scratch {
-    costs: Vec<f64>,
     /// Another point, its probe distance and its weight, for each pair of a point.
     pairs: Vec<(usize, f64, f64)>,
 }
