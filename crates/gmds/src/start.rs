@@ -218,8 +218,13 @@ pub(crate) fn starts<'a>(
         let mut ranked: Vec<(f64, Vec<usize>)> = assignments
             .into_iter()
             .map(|(_, assignment)| {
-                let prefix = placer.in_sequence(&assignment, &mut placed, search.n_prefix);
-                (subset_stress(model, fit, &placed, &prefix), assignment)
+                let prefix =
+                    placer.in_sequence(&assignment, &mut placed, search.n_prefix, f64::INFINITY);
+                // Without a limit no placement is abandoned.
+                let stress = prefix.map_or(f64::INFINITY, |prefix| {
+                    subset_stress(model, fit, &placed, &prefix)
+                });
+                (stress, assignment)
             })
             .collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
@@ -231,14 +236,22 @@ pub(crate) fn starts<'a>(
         .filter(|&kind| search.placement == kind || search.placement == Placement::Both);
     let mut all = Vec::new();
     for kind in kinds {
-        let mut placements: Vec<(f64, Vec<usize>)> = assignments
-            .iter()
-            .map(|(_, assignment)| {
-                let mut placed = vec![0usize; n];
-                placer.place(kind, assignment, &mut placed);
-                (sample_stress(model, fit, &placed), placed)
-            })
-            .collect();
+        let mut placements: Vec<(f64, Vec<usize>)> = Vec::with_capacity(assignments.len());
+        for (_, assignment) in &assignments {
+            // A sequential placement whose stress among the points placed so far passes that
+            // of the `n_starts` best kept so far (with a margin far above the rounding of
+            // either sum) could not be kept: it is abandoned, and the starts are the same.
+            let limit = match kind {
+                Placement::Sequential => {
+                    kept_bound(&placements, &all, search.n_starts) * (1.0 + 1e-9)
+                }
+                _ => f64::INFINITY,
+            };
+            let mut placed = vec![0usize; n];
+            if placer.place(kind, assignment, &mut placed, limit) {
+                placements.push((sample_stress(model, fit, &placed), placed));
+            }
+        }
         placements.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         placements.dedup_by(|a, b| a.1 == b.1);
         placements.retain(|p| !all.iter().any(|q: &(f64, Vec<usize>)| q.1 == p.1));
@@ -246,6 +259,25 @@ pub(crate) fn starts<'a>(
         all.extend(placements);
     }
     all
+}
+
+/// The stress a placement must stay below to be among the `n_starts` best of `placements`
+/// that are distinct and not in `kept` (as [`starts`] keeps them); infinite while fewer.
+fn kept_bound(
+    placements: &[(f64, Vec<usize>)],
+    kept: &[(f64, Vec<usize>)],
+    n_starts: usize,
+) -> f64 {
+    let mut candidates: Vec<&(f64, Vec<usize>)> = placements
+        .iter()
+        .filter(|p| !kept.iter().any(|q| q.1 == p.1))
+        .collect();
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+    candidates.dedup_by(|a, b| a.1 == b.1);
+    match n_starts.checked_sub(1).and_then(|k| candidates.get(k)) {
+        Some(p) => p.0,
+        None => f64::INFINITY,
+    }
 }
 
 /// What the placement rules share: the problem, the search's settings, and a cost per sample
@@ -344,12 +376,21 @@ fn subset_stress(model: &Model, fit: Fit, placed: &[usize], which: &[usize]) -> 
 
 impl Placer<'_, '_> {
     /// Sets `placed` (the sample of each probe point) from an assignment of the extremities by
-    /// the rule `kind` (one of the two).
-    fn place(&mut self, kind: Placement, assignment: &[usize], placed: &mut [usize]) {
+    /// the rule `kind` (one of the two); `false` if a sequential placement was abandoned at
+    /// `limit` (see [`Placer::in_sequence`]).
+    fn place(
+        &mut self,
+        kind: Placement,
+        assignment: &[usize],
+        placed: &mut [usize],
+        limit: f64,
+    ) -> bool {
         if kind == Placement::Extremities {
             self.by_extremities(assignment, placed);
+            true
         } else {
-            self.in_sequence(assignment, placed, usize::MAX);
+            self.in_sequence(assignment, placed, usize::MAX, limit)
+                .is_some()
         }
     }
 
@@ -373,13 +414,17 @@ impl Placer<'_, '_> {
     /// Places the first `count` probe points (all with `usize::MAX`) in `search.sequence`
     /// order: the extremities first, where `assignment` puts them, then every other point at
     /// the sample of least stress against all points placed before it. Returns the points in
-    /// the order placed; the other entries of `placed` are left as they were.
+    /// the order placed; the other entries of `placed` are left as they were. `None` as soon
+    /// as the stress of the pairs placed so far (among the extremities, then each point's
+    /// cost where it went: a part of the stress of the points placed, so never above it)
+    /// passes `limit`.
     fn in_sequence(
         &mut self,
         assignment: &[usize],
         placed: &mut [usize],
         count: usize,
-    ) -> Vec<usize> {
+        limit: f64,
+    ) -> Option<Vec<usize>> {
         let (model, fit, search) = (self.model, self.fit, self.search);
         let n_ext = search.probe.len();
         let mut done: Vec<usize> = Vec::with_capacity(placed.len());
@@ -388,6 +433,7 @@ impl Placer<'_, '_> {
             done.push(p);
         }
         let mut near: Vec<usize> = Vec::new();
+        let mut stress_so_far = subset_stress(model, fit, placed, &done);
         for &i in search.sequence {
             if done.len() >= count {
                 break;
@@ -409,8 +455,12 @@ impl Placer<'_, '_> {
             }
             placed[i] = least(&self.costs);
             done.push(i);
+            stress_so_far += self.costs[placed[i]];
+            if stress_so_far > limit {
+                return None;
+            }
         }
-        done
+        Some(done)
     }
 }
 
@@ -543,5 +593,84 @@ mod tests {
         // A corner's distances are nothing like the centre's.
         assert!(at(corner, centre) > 1e-3);
         assert!(at(centre, corner) > 1e-3);
+    }
+
+    /// Abandoning a sequential placement once its partial stress passes the `n_starts` best
+    /// leaves the starts as placing every assignment in full gives them (the slow oracle),
+    /// on probes that are the model's own distances disturbed at random.
+    #[test]
+    fn abandoned_placements_change_no_start() {
+        let mut rng = SplitMix64::new(21);
+        let mut abandoned = 0;
+        for trial in 0..12 {
+            let model = crate::model::bumpy_grid(6, &mut rng);
+            let d = model.distances();
+            let n = d.nrows();
+            let noise = 0.2 * (trial % 4) as f64;
+            let mut target = d.to_owned();
+            for i in 0..n {
+                for j in 0..i {
+                    let x = d[[i, j]] * (1.0 + noise * (rng.next_f64() - 0.5));
+                    target[[i, j]] = x;
+                    target[[j, i]] = x;
+                }
+            }
+            let weight = Array2::from_elem(d.dim(), 1.0);
+            let fit = Fit {
+                target: target.view(),
+                weight: weight.view(),
+                cost: Cost { p: 2.0, scale: 1.0 },
+            };
+            let extremities = [0, 5, 30, 35];
+            let sequence = farthest_order(n, n, 0, |a, b| target[[a, b]], |_| true);
+            let search = StartSearch {
+                probe: &extremities,
+                model: &extremities,
+                n_searched: 24,
+                n_starts: 1 + trial % 3,
+                n_placed: 24,
+                n_prefix: 8,
+                histogram_weight: 0.0,
+                placement: Placement::Sequential,
+                n_anchors: 0,
+                sequence: &sequence,
+            };
+            let found = starts(&model, fit, &search);
+            let mut placer = Placer {
+                model: &model,
+                fit,
+                search: &search,
+                costs: vec![0.0; n],
+            };
+            let mut oracle: Vec<(f64, Vec<usize>)> = match_extremities(&model, fit, &search)
+                .iter()
+                .map(|(_, assignment)| {
+                    let mut placed = vec![0; n];
+                    placer.in_sequence(assignment, &mut placed, usize::MAX, f64::INFINITY);
+                    (sample_stress(&model, fit, &placed), placed)
+                })
+                .collect();
+            oracle.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+            // Only a placement above the kept ones' bound is abandoned; one that is not is
+            // placed as in full.
+            let bound = kept_bound(&oracle, &[], search.n_starts);
+            for (stress, placed) in &oracle {
+                let assignment: Vec<usize> = extremities.iter().map(|&p| placed[p]).collect();
+                let mut again = vec![0; n];
+                let limit = bound * (1.0 + 1e-9);
+                let whole = placer.in_sequence(&assignment, &mut again, usize::MAX, limit);
+                match whole {
+                    Some(_) => assert_eq!(&again, placed, "trial {trial}"),
+                    None => {
+                        assert!(*stress > bound, "trial {trial}");
+                        abandoned += 1;
+                    }
+                }
+            }
+            oracle.dedup_by(|a, b| a.1 == b.1);
+            oracle.truncate(search.n_starts);
+            assert_eq!(found, oracle, "trial {trial}");
+        }
+        assert!(abandoned > 0, "no placement was above its bound");
     }
 }
