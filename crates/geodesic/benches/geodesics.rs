@@ -135,4 +135,18 @@ fn main() {
         "| 1000-sample mesh (samples, cells, collapses; {} triangles) | {sample_mesh_time:.2} |",
         sample_mesh.triangles.len()
     );
+    // Every bit of the samples, their field and their matrix, so that a change meant to keep
+    // the outputs shows it did.
+    let bits = samples
+        .indices
+        .iter()
+        .map(|&v| v as u64)
+        .chain(samples.distance_to_samples.iter().map(|d| d.to_bits()))
+        .chain(matrix.values.iter().map(|d| d.to_bits()))
+        .fold(0xcbf2_9ce4_8422_2325_u64, |hash, x| {
+            (hash ^ x).wrapping_mul(0x0100_0000_01b3)
+        });
+    println!(
+        "\ndigest of the samples', their field's and their matrix's bits (an FNV-style hash): {bits:016x}"
+    );
 }

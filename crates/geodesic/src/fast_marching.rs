@@ -306,7 +306,11 @@ impl FastMarching {
     /// (infinity, or an existing field) and is lowered; only vertices whose value drops are
     /// accepted, and they are appended to `accepted_order` if given. With an early stop,
     /// vertices not accepted get infinity.
-    fn march(
+    ///
+    /// `LOWERING` says whether `values` may hold an existing field (finite values that are in
+    /// no heap); a march from infinity passes `false` and skips that test, since there every
+    /// finite value it has not accepted is in its heap.
+    fn march<const LOWERING: bool>(
         &self,
         sources: &[usize],
         stop: &Stop,
@@ -347,6 +351,13 @@ impl FastMarching {
                 }
             }
             let range = self.offsets[v] as usize..self.offsets[v + 1] as usize;
+            // The next vertex to be accepted is the heap's top unless an update below
+            // overtakes it: reading its first triangle now starts the fetch of its entries
+            // from memory while this vertex's are worked on.
+            if let Some(next) = heap.peek() {
+                let start = self.offsets[next as usize] as usize;
+                std::hint::black_box(self.fans.get(start).map(|fan| fan.p));
+            }
             for fan in &self.fans[range] {
                 let (p, q) = (fan.p & !UPDATES, fan.q & !UPDATES);
                 let (vp, vq, pq) = (f64::from(fan.vp), f64::from(fan.vq), f64::from(fan.pq));
@@ -370,7 +381,7 @@ impl FastMarching {
                     let t_other = values[other as usize];
                     let known = if accepted(t_other) {
                         Some(-t_other)
-                    } else if t_other.is_finite() && !heap.contains(other) {
+                    } else if LOWERING && t_other.is_finite() && !heap.contains(other) {
                         Some(t_other)
                     } else {
                         None
@@ -485,7 +496,7 @@ impl DistanceSolver for FastMarching {
 
     fn distances(&self, sources: &[usize], stop: &Stop) -> Vec<f64> {
         let mut values = vec![f64::INFINITY; self.n_vertices];
-        self.march(sources, stop, &mut values, None);
+        self.march::<false>(sources, stop, &mut values, None);
         self.rank.iter().map(|&i| values[i as usize]).collect()
     }
 
@@ -495,7 +506,7 @@ impl DistanceSolver for FastMarching {
         // the new front with the field's untouched values, as a multi-source march would.
         let mut values: Vec<f64> = self.order.iter().map(|&v| field[v as usize]).collect();
         let first = lowered.len();
-        self.march(&[source], &Stop::NEVER, &mut values, Some(lowered));
+        self.march::<true>(&[source], &Stop::NEVER, &mut values, Some(lowered));
         for &v in &lowered[first..] {
             field[v] = values[self.rank[v] as usize];
         }

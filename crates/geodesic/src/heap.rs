@@ -37,6 +37,11 @@ impl IndexedHeap {
         }
     }
 
+    /// The vertex with the smallest key, left in the heap.
+    pub(crate) fn peek(&self) -> Option<u32> {
+        self.items.first().map(|item| item.1)
+    }
+
     /// The vertex with the smallest key, removed.
     pub(crate) fn pop(&mut self) -> Option<(f64, u32)> {
         let top = *self.items.first()?;
@@ -123,7 +128,13 @@ mod tests {
                 .map(|(v, &k)| (k, v as u32))
                 .collect();
             expected.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            let mut popped: Vec<(f64, u32)> = std::iter::from_fn(|| heap.pop()).collect();
+            let mut popped: Vec<(f64, u32)> = std::iter::from_fn(|| {
+                let top = heap.peek();
+                let item = heap.pop();
+                assert_eq!(top, item.map(|i| i.1), "peek names what pop removes");
+                item
+            })
+            .collect();
             assert!(popped.windows(2).all(|w| w[0].0 <= w[1].0), "in key order");
             popped.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             assert_eq!(popped, expected, "each vertex once, with its smallest key");

@@ -151,7 +151,9 @@ fn main() {
         .fold(0xcbf2_9ce4_8422_2325_u64, |hash, x| {
             (hash ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3)
         });
-    println!("digest of the frontiers' bits (an FNV-style hash of d_int, d_ext by pair and λ): {bits:016x}");
+    println!(
+        "digest of the frontiers' bits (an FNV-style hash of d_int, d_ext by pair and λ): {bits:016x}"
+    );
     println!("\nfrontiers (d_int, d_ext) / diameter², by λ:");
     print!("| pair |");
     for l in &lambdas {
