@@ -13,6 +13,9 @@ michael0-victoria0 and dog0-horse0; medians of --repeats):
 - a joint frontier, 13 lambdas from one ICP start (`native_seconds("joint", ..., init=["icp"])`);
 - a GMDS model of one shape (`Session.prepare(shape, "gmds")` on a fresh session: the 1000
   samples, their distances and the sample mesh), of cat0;
+- for comparison, the same samples and sample mesh with their distances on the sample mesh
+  itself (`sample_mesh(..., distances_on="sample-mesh")`, the paper's discretisation D_X̂: an
+  approximation of the full surface's distances);
 - the field itself: the marginal cost of one more source in one `geodesic_distances` call on
   david0.
 
@@ -112,6 +115,14 @@ def main():
         started = time.perf_counter()
         tisim.Session().prepare(shapes["cat0"], "gmds", **SAMPLING)
         model.append(time.perf_counter() - started)
+    # What a model would cost with the paper's cheaper discretisation (an approximation, for
+    # comparison): the same samples and sample mesh, their distances on the sample mesh itself.
+    cat = tisim.read_mesh(data / "tosca/cat0.off")
+    model_on_sample_mesh = []
+    for _ in range(args.repeats):
+        started = time.perf_counter()
+        tisim.sample_mesh(*cat, SAMPLING["n_samples"], distances_on="sample-mesh")
+        model_on_sample_mesh.append(time.perf_counter() - started)
     reference()
     for shape in shapes.values():
         session.prepare(shape, "gmds", **SAMPLING)
@@ -135,8 +146,15 @@ def main():
         ("GMDS, a symmetric pair with the cross term", statistics.median(rows["gmds"]), 5),
         ("joint frontier, 13 lambdas, one ICP start", statistics.median(rows["joint"]), 5),
         ("GMDS model of one shape (cat0)", statistics.median(model), 150),
+        (
+            "(cat0's samples, sample mesh and distances on the sample mesh, the paper's D_X)",
+            statistics.median(model_on_sample_mesh),
+            150,
+        ),
     ]
-    print(f"tisim {tisim.__version__}; one thread; medians of {args.repeats} (pairs: {len(PAIRS)} x {args.repeats})")
+    # A revision before issue 44 (a baseline run as the main package) has no version.
+    version = getattr(tisim, "__version__", "(a revision without __version__)")
+    print(f"tisim {version}; one thread; medians of {args.repeats} (pairs: {len(PAIRS)} x {args.repeats})")
     print(f"field: one fast-marching source on david0, {1000 * field:.1f} ms (median of {len(fields)}, {min(fields):.1f}-{max(fields):.1f})")
     if baseline:
         base = statistics.median(baseline) / 1000
