@@ -15,7 +15,9 @@
 //! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_SEARCHED`, `GMDS_PREFIX`,
 //! `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1), `GMDS_PLACEMENT`, `GMDS_HISTOGRAM`,
 //! `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the defaults (the comparisons behind them);
-//! `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the interpolation table alone; `GMDS_BENCH_EXACT=1`
+//! `GMDS_BENCH_DISTANCES=sample-mesh` gives the models the distances on their sample mesh (the
+//! paper's D_X̂) in place of the full surface's; `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the
+//! interpolation table alone; `GMDS_BENCH_EXACT=1`
 //! (with the diagnosis) also prints both embeddings' stress with fast marching on the full
 //! surface in place of the interpolated distances.
 //!

@@ -50,8 +50,15 @@ pub fn prepare_mesh(
         ..FarthestPointParams::default()
     };
     let sample_mesh = params.sample_mesh(&mesh);
-    let solver = FastMarching::new(&mesh);
-    let distances = sample_distance_matrix(&solver, &sample_mesh.samples);
+    // The bench's `GMDS_BENCH_DISTANCES=sample-mesh`: the samples' distances on their sample
+    // mesh (the paper's D_X̂, a thousand fields on a thousand vertices) in place of the full
+    // surface's.
+    let distances = if std::env::var("GMDS_BENCH_DISTANCES").as_deref() == Ok("sample-mesh") {
+        geodesic::sample_mesh_distances(&sample_mesh, geodesic::GeodesicMethod::default())
+            .expect("a connected sample mesh")
+    } else {
+        sample_distance_matrix(&FastMarching::new(&mesh), &sample_mesh.samples)
+    };
     let model = Model::from_sample_mesh(&sample_mesh, distances.values).expect("a model");
     let mut file_vertex = vec![u32::MAX; mesh.n_vertices()];
     for (f, m) in vertex_map.iter().enumerate() {
