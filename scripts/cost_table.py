@@ -44,8 +44,10 @@ PAIRS = [("cat0", "cat1"), ("michael0", "victoria0"), ("dog0", "horse0")]
 SAMPLING = dict(n_samples=1000, n_probe=100)
 FIELD_MESH = "tosca/david0.off"
 # The marginal source: one call of 1 + EXTRA_SOURCES sources against one of 1, timed
-# FIELD_REPEATS times at each point of the run where the reference is taken.
-EXTRA_SOURCES = 8
+# FIELD_REPEATS times at each point of the run where the reference is taken. Eight extra sources
+# left the marginal field between 8 and 30 ms from one reading to the next on a quiet machine
+# (a difference of two calls' times, each with its own jitter); 24 spreads that jitter thinner.
+EXTRA_SOURCES = 24
 FIELD_REPEATS = 3
 
 

@@ -110,7 +110,7 @@ impl Default for GmdsParams {
     /// 3.71%; 512 searched gave 3.05%, 16 placed in full 3.26%; these search figures, and the
     /// ones below, were measured with Sammon weights: `GMDS_WEIGHTING=sammon`).
     /// 32 placed in full keep each one's mirror image and the near-ties between limbs; four of
-    /// them are refined (a direction at 100 into 1000 takes about 13 fast-marching fields of
+    /// them are refined (a direction at 100 into 1000 takes about 6 fast-marching fields of
     /// david0, the crate docs' currency). Sequential
     /// placement against all placed points: near points decide how a limb is turned. No
     /// coarse level and no jumps: on 26 TOSCA pose pairs the coarse level ranked starts worse

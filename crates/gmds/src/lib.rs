@@ -12,10 +12,10 @@
 //! Measured on TOSCA (`cargo bench -p gmds`): the embeddings' mean correspondence error is
 //! 2.74% of the diameter over 26 pose pairs (docs/benchmarks.md lists each class). Time on one core, in
 //! the bench's currency (one fast-marching field on david0, measured in the same run): a
-//! direction 13.0 fields and a symmetric pair with the cross term 37.3 (medians over the 26
-//! pairs; 426 ms and 1.22 s at that run's 32.7 ms a field), against targets of 14.8 and 35.5
-//! (0.25 s and 0.6 s at the 16.9 ms of the quiet geodesic table of docs/benchmarks.md): the
-//! direction's is met, the pair's missed by 5%; the paper's MATLAB took 30–60 s a pair.
+//! direction 6.1 fields and a symmetric pair with the cross term 15.7 (medians over the 26
+//! pairs; 148 ms and 378 ms at that run's 24.1 ms a field), against targets of 14.8 and 35.5
+//! (0.25 s and 0.6 s at the 16.9 ms of the quiet geodesic table of docs/benchmarks.md): both
+//! are met; the paper's MATLAB took 30–60 s a pair.
 
 mod distance;
 mod embed;
