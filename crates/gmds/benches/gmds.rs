@@ -13,7 +13,8 @@
 //! `GMDS_BENCH_STARTS=1` prints every refined start's stress and error (with `GMDS_STARTS=32`,
 //! every start placed in full). `GMDS_WEIGHTING=uniform`, `GMDS_EXTREMITIES`,
 //! `GMDS_MODEL_EXTREMITIES`, `GMDS_ASSIGNMENTS`, `GMDS_SEARCHED`, `GMDS_PREFIX`,
-//! `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` (0 or 1), `GMDS_PLACEMENT`, `GMDS_HISTOGRAM`,
+//! `GMDS_STARTS`, `GMDS_COARSE`, `GMDS_JUMPS` and `GMDS_CROSS_TERM` (0 or 1),
+//! `GMDS_PLACEMENT`, `GMDS_HISTOGRAM`,
 //! `GMDS_ANCHORS` and `GMDS_TOLERANCE` override the defaults (the comparisons behind them);
 //! `GMDS_BENCH_DISTANCES=sample-mesh` gives the models the distances on their sample mesh (the
 //! paper's D_X̂) in place of the full surface's; `GMDS_BENCH_INTERPOLATION_ONLY=1` runs the
@@ -189,6 +190,7 @@ fn main() {
     params.n_starts = env("GMDS_STARTS").unwrap_or(params.n_starts);
     params.n_coarse = env("GMDS_COARSE").unwrap_or(params.n_coarse);
     params.jumps = env::<u8>("GMDS_JUMPS").map_or(params.jumps, |j| j != 0);
+    params.cross_term = env::<u8>("GMDS_CROSS_TERM").map_or(params.cross_term, |c| c != 0);
     params.n_anchors = env("GMDS_ANCHORS").unwrap_or(params.n_anchors);
     params.histogram_weight = env("GMDS_HISTOGRAM").unwrap_or(params.histogram_weight);
     if let Some(p) = std::env::var("GMDS_PLACEMENT")
