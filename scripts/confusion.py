@@ -3,9 +3,13 @@
 and the false accepts between each pair of classes (standard library only).
 
     python3 scripts/confusion.py results/paper-recognition-area [METHOD ...] [--unwelded]
-        [--local-scaling K]
+        [--local-scaling K] [--symmetrize min|mean|max]
 
 --unwelded leaves the welded shapes out (the EER "without welded" of the summaries).
+--symmetrize RULE reads the method's directed matrix (distances/METHOD.directed.csv, which ICP
+and joint methods write) and combines d(i, j) and d(j, i) by RULE, as the methods'
+`symmetrize` key does, in place of the method's own symmetric matrix: the committed records
+read under another symmetrisation, with no recomputation.
 --local-scaling K first divides every distance d(i, j) by sqrt(s_i s_j), s_i being the
 distance from shape i to its K-th nearest neighbour (Zelnik-Manor and Perona's local scaling):
 a per-query normalisation that needs no labels, to test whether classes of unequal spread are
@@ -20,6 +24,14 @@ from collections import Counter
 argv = sys.argv[1:]
 unwelded = "--unwelded" in argv
 k_scale = None
+RULES = {"min": min, "max": max, "mean": lambda a, b: (a + b) / 2}
+rule = None
+if "--symmetrize" in argv:
+    at = argv.index("--symmetrize")
+    rule = argv[at + 1]
+    if rule not in RULES:
+        sys.exit(f"--symmetrize {rule}: not one of {', '.join(RULES)}")
+    del argv[at:at + 2]
 if "--local-scaling" in argv:
     at = argv.index("--local-scaling")
     k_scale = int(argv[at + 1])
@@ -55,9 +67,16 @@ def eer(pairs):
 
 
 for method in methods:
-    rows = list(csv.reader(open(f"{folder}/distances/{method}.csv")))
+    path = f"{folder}/distances/{method}{'.directed' if rule else ''}.csv"
+    try:
+        rows = list(csv.reader(open(path)))
+    except FileNotFoundError:
+        sys.exit(f"{path}: no such matrix" + (" (only ICP and joint methods write a directed one)" if rule else ""))
     names = rows[0][1:]
     d = [[float(x) for x in r[1:]] for r in rows[1:]]
+    if rule:
+        combine = RULES[rule]
+        d = [[combine(d[i][j], d[j][i]) for j in range(len(names))] for i in range(len(names))]
     keep = [i for i, n in enumerate(names) if not (unwelded and shapes[n]["welded"] == "true")]
     if k_scale:
         scale = {i: sorted(d[i][j] for j in keep if j != i)[k_scale - 1] for i in keep}
@@ -72,6 +91,7 @@ for method in methods:
         total[key] += 1
         wrong[key] += (x > threshold) if same else (x <= threshold)
     note = (" without welded" if unwelded else "") + (f", local scaling k = {k_scale}" if k_scale else "")
+    note += f", directed matrix symmetrised by {rule}" if rule else ""
     print(f"\n{method}{note}: EER {rate:.2f}%, threshold {threshold:.4g}\n")
     print("| classes | pairs | errors at the threshold | share |")
     print("|---|---:|---:|---:|")
