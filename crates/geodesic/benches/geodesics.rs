@@ -9,8 +9,12 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "shared/digest.rs"]
+mod digest;
 
 use std::time::Instant;
+
+use digest::Digest;
 
 use geodesic::{
     Dijkstra, DistanceSolver, FastMarching, FastMarchingOptions, FirstSample, SampleMesh, Stop,
@@ -137,16 +141,16 @@ fn main() {
     );
     // Every bit of the samples, their field and their matrix, so that a change meant to keep
     // the outputs shows it did.
-    let bits = samples
+    let mut digest = Digest::new();
+    samples
         .indices
         .iter()
         .map(|&v| v as u64)
         .chain(samples.distance_to_samples.iter().map(|d| d.to_bits()))
         .chain(matrix.values.iter().map(|d| d.to_bits()))
-        .fold(0xcbf2_9ce4_8422_2325_u64, |hash, x| {
-            (hash ^ x).wrapping_mul(0x0100_0000_01b3)
-        });
+        .for_each(|x| digest.add(x));
     println!(
-        "\ndigest of the samples', their field's and their matrix's bits (an FNV-style hash): {bits:016x}"
+        "\ndigest of the samples', their field's and their matrix's bits (an FNV-style hash): {}",
+        digest.hex()
     );
 }

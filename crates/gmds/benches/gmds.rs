@@ -29,11 +29,14 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../../geodesic/benches/shared/digest.rs"]
+mod digest;
 #[path = "../../geodesic/benches/shared/reference_field.rs"]
 mod reference_field;
 
 use std::time::Instant;
 
+use digest::Digest;
 use gmds::{GmdsParams, embed, intrinsic_distance};
 use reference_field::{REFERENCE_SOURCES, reference_field_ms};
 
@@ -215,7 +218,7 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut timings: Vec<(&str, f64, f64)> = Vec::new();
-    let mut digest = 0xcbf2_9ce4_8422_2325_u64;
+    let mut digest = Digest::new();
     for (set, classes) in [
         ("all TOSCA", CLASSES.as_slice()),
         ("held out (Sumner)", HELD_OUT.as_slice()),
@@ -261,9 +264,9 @@ fn main() {
                 class_pair.push(t.elapsed().as_secs_f64() * 1e3);
                 // Every bit of both results (Debug prints each number so that it reads back
                 // exactly), so that a change meant to keep the outputs shows it did.
-                digest = format!("{e:?}{pair:?}").bytes().fold(digest, |hash, b| {
-                    (hash ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-                });
+                format!("{e:?}{pair:?}")
+                    .bytes()
+                    .for_each(|b| digest.add(u64::from(b)));
                 // The pair's maps (the record the runner keeps and the joint distance starts
                 // from): φ of x's probe into y, ψ of y's probe into x, each scored the same way.
                 let probe_y = common::probe_file_vertices(y, params.n_probe);
@@ -357,7 +360,8 @@ fn main() {
         }
     }
     println!(
-        "\ndigest of every embedding's and pair's bits (an FNV-1a hash of their Debug text): {digest:016x}"
+        "\ndigest of every embedding's and pair's bits (an FNV-1a hash of their Debug text): {}",
+        digest.hex()
     );
     let reference_after = single.install(|| reference_field_ms(&data));
     let reference = 0.5 * (reference_before + reference_after);

@@ -14,6 +14,8 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../../geodesic/benches/shared/digest.rs"]
+mod digest;
 #[path = "../../geodesic/benches/shared/reference_field.rs"]
 mod reference_field;
 
@@ -144,15 +146,15 @@ fn main() {
         if params.safeguard { "on" } else { "off" }
     );
     // Every bit of every frontier, so that a change meant to keep the outputs shows it did.
-    let bits = frontiers
+    let mut digest = digest::Digest::new();
+    frontiers
         .iter()
         .flat_map(|(_, f)| f.points.iter())
         .flat_map(|p| [p.terms.intrinsic, p.terms.extrinsic])
-        .fold(0xcbf2_9ce4_8422_2325_u64, |hash, x| {
-            (hash ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3)
-        });
+        .for_each(|x| digest.add(x.to_bits()));
     println!(
-        "digest of the frontiers' bits (an FNV-style hash of d_int, d_ext by pair and λ): {bits:016x}"
+        "digest of the frontiers' bits (an FNV-style hash of d_int, d_ext by pair and λ): {}",
+        digest.hex()
     );
     println!("\nfrontiers (d_int, d_ext) / diameter², by λ:");
     print!("| pair |");

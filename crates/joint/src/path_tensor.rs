@@ -221,10 +221,10 @@ impl PathForest {
         sum
     }
 
-    /// [`PathForest::residuals`]'s first step on its own (its test's oracle).
-    #[cfg(test)]
     /// `D̂ = 𝓘 D` (eq. 22): the lengths of the forest's fixed paths with the edge `lengths`,
-    /// into `out` (`n × n`, row by row). `scratch` holds `n` values.
+    /// into `out` (`n × n`, row by row). `scratch` holds `n` values. [`PathForest::residuals`]'s
+    /// first step on its own (its test's oracle).
+    #[cfg(test)]
     pub(crate) fn path_lengths(&self, lengths: &[f64], scratch: &mut Vec<f64>, out: &mut [f64]) {
         let n = self.n;
         scratch.resize(n, 0.0);
@@ -241,10 +241,10 @@ impl PathForest {
         }
     }
 
-    /// [`PathForest::residuals`]'s last step on its own (its test's oracle).
-    #[cfg(test)]
     /// `Σ_ij w_ij 𝓘_ijkl` for every edge kl (eq. 26 contracted with the weights `w`, `n × n`
     /// row by row), added to `out` (one entry per edge). `scratch` holds `n` values.
+    /// [`PathForest::residuals`]'s last step on its own (its test's oracle).
+    #[cfg(test)]
     pub(crate) fn edge_weights(&self, weights: &[f64], scratch: &mut Vec<f64>, out: &mut [f64]) {
         let n = self.n;
         scratch.resize(n, 0.0);
