@@ -99,7 +99,8 @@ impl Shape {
     }
 }
 
-/// Checks the keys of a `[preprocess]` table (`scale`, `components`), naming a bad one.
+/// Checks the keys of a `[preprocess]` table (`scale`, `components`, `decimate`), naming a bad
+/// one.
 pub fn check_preprocess(keys: &toml::Table) -> Result<()> {
     parse_preprocess(keys).map(|_| ())
 }

@@ -145,6 +145,10 @@ pub struct PreprocessConfig {
     /// Component policy of the repairs.
     #[serde(default)]
     pub components: ComponentsConfig,
+    /// Another meshing of each shape: decimated to this many vertices by quadric error
+    /// metrics (`mesh::decimate`), after the repairs and before the scaling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decimate: Option<usize>,
 }
 
 /// Welded variants: for every shape whose name matches one of `shapes`, a variant

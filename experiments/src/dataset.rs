@@ -269,6 +269,7 @@ pub fn from_soup(
     at: &mesh::Location,
 ) -> Result<Shape> {
     let (raw, report) = mesh::build_mesh(soup, &repair_options(preprocess), at)?;
+    let (raw, repairs) = decimated(raw, report.summary(), preprocess, name)?;
     let (mesh, scale_factor) = raw.normalized(normalization(preprocess));
     Ok(Shape {
         name: name.to_string(),
@@ -279,11 +280,28 @@ pub fn from_soup(
         input_hash: mesh_hash(&raw),
         mesh,
         source: "memory".to_string(),
-        repairs: report.summary(),
+        repairs,
         scale_factor,
         welds: None,
         shortening: None,
     })
+}
+
+/// `raw` decimated as `preprocess.decimate` asks (if it does), with the repair summary saying
+/// so.
+fn decimated(
+    raw: mesh::Mesh,
+    repairs: String,
+    preprocess: &PreprocessConfig,
+    name: &str,
+) -> Result<(mesh::Mesh, String)> {
+    let Some(target) = preprocess.decimate else {
+        return Ok((raw, repairs));
+    };
+    let small = mesh::decimate(&raw, target)
+        .with_context(|| format!("[preprocess] decimate = {target}: shape {name}"))?;
+    let summary = format!("{repairs}; decimated from {} vertices", raw.n_vertices());
+    Ok((small, summary))
 }
 
 fn repair_options(preprocess: &PreprocessConfig) -> mesh::RepairOptions {
@@ -329,7 +347,12 @@ pub fn build(
                     let bytes = std::fs::read(&path)
                         .with_context(|| format!("cannot read {}", path.display()))?;
                     let input_hash = sha256_hex(&bytes);
-                    let key = sha256_hex(format!("{input_hash}|{repair:?}").as_bytes());
+                    let key = match config.preprocess.decimate {
+                        None => sha256_hex(format!("{input_hash}|{repair:?}").as_bytes()),
+                        Some(n) => sha256_hex(
+                            format!("{input_hash}|{repair:?}|decimate v1 {n}").as_bytes(),
+                        ),
+                    };
                     let (m, summary) = match cache.get("mesh", &key, mesh_from_bytes) {
                         Some(cached) => {
                             read_back = true;
@@ -340,8 +363,10 @@ pub fn build(
                             let at = mesh::Location::file(&path);
                             let soup = mesh::io::parse_polygons(&bytes, format, &at)?;
                             let (m, report) = mesh::build_mesh(soup, &repair, &at)?;
-                            cache.put("mesh", &key, &mesh_to_bytes(&m, &report.summary()))?;
-                            (m, report.summary())
+                            let (m, summary) =
+                                decimated(m, report.summary(), &config.preprocess, &p.name)?;
+                            cache.put("mesh", &key, &mesh_to_bytes(&m, &summary))?;
+                            (m, summary)
                         }
                     };
                     (m, relative, input_hash, summary)
@@ -358,6 +383,7 @@ pub fn build(
                         }
                         _ => (m, "no repairs".to_string()),
                     };
+                    let (m, repairs) = decimated(m, repairs, &config.preprocess, &p.name)?;
                     (m, "generated".to_string(), hash, repairs)
                 }
             };

@@ -28,7 +28,8 @@ const GOLDEN: &[(&str, &str, &str)] = &[
     ("shape-dna-sampled", "16d3457ac3386f9a", "0e94f0e88832360f"),
     ("gmds", "f7cc5a26277e1215", "c00ea87f68a02bc2"),
     ("gmds-sample-mesh", "e8e3e30cb387517a", "de9d40ef6e16e20b"),
-    ("joint", "ff9bd38cc7df752c", "c4eec51c52cd9e60"),
+    ("joint", "be722e7f513ddf94", "c4eec51c52cd9e60"),
+    ("joint-two-sided", "c1b727f1cb3a7cb4", "936a571588e74425"),
 ];
 
 /// Where each method kind's key version is.

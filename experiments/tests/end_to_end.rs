@@ -911,6 +911,38 @@ fn a_source_scale_multiplies_before_the_normalisation() {
     assert!(bad.contains("dataset.sources[0].scale = 0"), "{bad}");
 }
 
+/// `[preprocess] decimate` makes another meshing of every shape, before the welds; a target
+/// it cannot reach names the key and the shape.
+#[test]
+fn decimation_remeshes_every_shape_and_bad_targets_name_the_shape() {
+    let dir = temp_dir("e2e", "decimate");
+    let config = "name = \"fewer\"\n[dataset]\nkind = \"generated\"\nn_poses = 2\n\
+                  [preprocess]\ndecimate = 900\n\
+                  [[methods]]\nkind = \"d2\"\nn_samples = 64\nn_pairs = 1000\n[output]\nplots = false\n";
+    std::fs::write(dir.join("fewer.toml"), config).unwrap();
+    tisim_ok(&["run", "fewer.toml", "--results", "out", "-q"], &dir);
+    let shapes = manifest(&dir.join("out/fewer"))["shapes"].clone();
+    let shapes = shapes.as_array().unwrap();
+    assert!(!shapes.is_empty());
+    for shape in shapes {
+        assert_eq!(shape["n_vertices"], 900, "{shape}");
+        assert!(
+            shape["repairs"]
+                .as_str()
+                .unwrap()
+                .contains("decimated from"),
+            "{shape}"
+        );
+    }
+    let err = run_err(
+        "name = \"x\"\n[dataset]\nkind = \"generated\"\nn_poses = 1\n[preprocess]\ndecimate = 3\n[[methods]]\nkind = \"d2\"\n",
+    );
+    assert!(
+        err.contains("decimate = 3") && err.contains("shape ") && err.contains("at least 4"),
+        "{err}"
+    );
+}
+
 #[test]
 fn inspect_reports_meshes_and_errors() {
     let dir = temp_dir("e2e", "inspect");

@@ -50,6 +50,9 @@ fn main() {
     if std::env::var("JOINT_MISFIT").as_deref() == Ok("point") {
         params.misfit = joint::Misfit::Point;
     }
+    if std::env::var("JOINT_EXTRINSIC").as_deref() == Ok("two-sided") {
+        params.extrinsic = joint::ExtrinsicTerm::TwoSided;
+    }
     if std::env::var("JOINT_CLOSEST").as_deref() == Ok("inverse-distance") {
         params.closest = ClosestPoint::InverseDistance { k: 3 };
     }
@@ -59,6 +62,9 @@ fn main() {
     }
     if let Some(v) = number("JOINT_MAX_OUTER") {
         params.max_outer = v as usize;
+    }
+    if let Some(v) = number("JOINT_COVERAGE_POINTS") {
+        params.coverage_points = Some(v as usize);
     }
     if let Some(v) = number("JOINT_TOLERANCE") {
         params.tolerance = v;

@@ -8,7 +8,9 @@ use std::time::{Duration, Instant};
 use argmin::core::{CostFunction, Error, Gradient};
 use mesh::vec3;
 
-use crate::model::{ClosestPoint, Model};
+use crate::error::JointError;
+use crate::fit::JointParams;
+use crate::model::{Model, Nearest};
 use crate::path_tensor::PathForest;
 use crate::probe::{Probe, edge_lengths};
 
@@ -67,6 +69,38 @@ impl Misfit {
     }
 }
 
+/// What d_ext measures: the paper's one-sided sum of eq. 19, or both halves of the Hausdorff
+/// distance d_H(Y, Z) that section 3.3 discretises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+pub enum ExtrinsicTerm {
+    /// `(1/N) Σ_i d²(z_i, Ŷ)`, from the probe's points to the model's surface (eq. 19; the
+    /// paper's, and the default until issue 46's measurements say otherwise). A probe that
+    /// covers only part of the model (a thin probe along a limb of a larger body) fits as
+    /// well as one that covers all of it.
+    OneSided,
+    /// The mean of that half and the other: `½ [(1/N) Σ_i d²(z_i, Ŷ) + (1/K) Σ_k d²(y_k, Ẑ)]`,
+    /// adding the squared distance of each of K model points (all, or the first
+    /// `JointParams::coverage_points`) to the deformed probe's triangles, so a fit must also
+    /// cover the model. The mean of the halves (not their sum)
+    /// keeps d_ext the one-sided value where the two halves agree, so a λ weighs the same.
+    TwoSided,
+}
+
+impl ExtrinsicTerm {
+    /// The config name: `"one-sided"` or `"two-sided"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ExtrinsicTerm::OneSided => "one-sided",
+            ExtrinsicTerm::TwoSided => "two-sided",
+        }
+    }
+}
+
 /// Both terms at one Z (mesh units squared).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Terms {
@@ -89,6 +123,10 @@ pub(crate) struct Linearisation {
     pub targets: Vec<[f64; 3]>,
     /// The tangent plane's normal at each target, where the misfit is point-to-plane.
     pub normals: Vec<Option<[f64; 3]>>,
+    /// The two-sided term's other half: for each model point, where it is nearest to the
+    /// deformed probe's triangles (corners are probe points) and, for the point-to-plane
+    /// misfit, that triangle's normal. Empty for the one-sided term.
+    pub coverage: Vec<Nearest>,
     /// The true terms at that Z.
     pub terms: Terms,
     /// Time spent on the shortest paths and on the closest points.
@@ -100,39 +138,68 @@ pub(crate) struct Linearisation {
 pub(crate) fn linearise(
     probe: &Probe,
     model: &Model,
-    rule: ClosestPoint,
-    intrinsic: IntrinsicTerm,
-    misfit: Misfit,
+    params: &JointParams,
     z: &[[f64; 3]],
-) -> Linearisation {
+) -> Result<Linearisation, JointError> {
     let started = Instant::now();
     let lengths = edge_lengths(z, probe.edges());
     let (forest, distances) = PathForest::shortest(&probe.graph, &lengths);
     let paths_time = started.elapsed();
     let started = Instant::now();
     let (targets, mut normals): (Vec<[f64; 3]>, Vec<Option<[f64; 3]>>) =
-        z.iter().map(|&p| model.target(p, rule)).unzip();
-    if misfit == Misfit::Point {
+        z.iter().map(|&p| model.target(p, params.closest)).unzip();
+    let mut coverage = match params.extrinsic {
+        ExtrinsicTerm::OneSided => Vec::new(),
+        ExtrinsicTerm::TwoSided => {
+            if probe.triangles().is_empty() {
+                return Err(JointError::Empty(NO_PROBE_TRIANGLES));
+            }
+            let deformed = Model::new(z.to_vec(), probe.triangles().to_vec())?;
+            model
+                .surface_points()
+                .take(params.coverage_points.unwrap_or(usize::MAX))
+                .map(|&y| deformed.nearest_on_surface(y))
+                .collect()
+        }
+    };
+    if params.misfit == Misfit::Point {
         normals.iter_mut().for_each(|n| *n = None);
+        coverage.iter_mut().for_each(|c| c.normal = None);
     }
     let closest_time = started.elapsed();
-    let intrinsic = match intrinsic {
+    let intrinsic = match params.intrinsic {
         IntrinsicTerm::Global => mean_squared_residual(&distances, &probe.reference),
         IntrinsicTerm::Local => mean_squared_residual(&lengths, &probe.reference_edges),
     };
-    let terms = Terms {
-        intrinsic,
-        extrinsic: extrinsic(z, &targets),
+    let one_sided = mean_squared_distance(z.iter().zip(&targets));
+    let extrinsic = match params.extrinsic {
+        ExtrinsicTerm::OneSided => one_sided,
+        ExtrinsicTerm::TwoSided => {
+            let other = mean_squared_distance(
+                model
+                    .surface_points()
+                    .zip(&coverage)
+                    .map(|(y, nearest)| (y, &nearest.point)),
+            );
+            0.5 * (one_sided + other)
+        }
     };
-    Linearisation {
+    Ok(Linearisation {
         forest,
         targets,
         normals,
-        terms,
+        coverage,
+        terms: Terms {
+            intrinsic,
+            extrinsic,
+        },
         paths_time,
         closest_time,
-    }
+    })
 }
+
+/// Why a two-sided fit cannot run without the probe's triangles.
+pub(crate) const NO_PROBE_TRIANGLES: &str = "the two-sided extrinsic term needs the probe's triangles (the model's points are measured against the deformed probe's surface), and the probe has none";
 
 fn mean_squared_residual(values: &[f64], reference: &[f64]) -> f64 {
     let sum: f64 = values
@@ -143,16 +210,15 @@ fn mean_squared_residual(values: &[f64], reference: &[f64]) -> f64 {
     sum / values.len() as f64
 }
 
-fn extrinsic(z: &[[f64; 3]], targets: &[[f64; 3]]) -> f64 {
-    let sum: f64 = z
-        .iter()
-        .zip(targets)
-        .map(|(&p, &y)| {
-            let d = vec3::sub(p, y);
-            vec3::dot(d, d)
-        })
-        .sum();
-    sum / z.len() as f64
+/// The mean of `‖p − q‖²` over the pairs.
+fn mean_squared_distance<'a>(pairs: impl Iterator<Item = (&'a [f64; 3], &'a [f64; 3])>) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (&p, &q) in pairs {
+        let d = vec3::sub(p, q);
+        sum += vec3::dot(d, d);
+        count += 1;
+    }
+    sum / count as f64
 }
 
 /// Edges shorter than this share of the probe's diameter contribute no gradient: 1/d_kl of eq.
@@ -165,9 +231,11 @@ const SHORT_EDGE: f64 = 1e-12;
 /// stops with an error still leaves its best point.
 pub(crate) struct InnerProblem<'a> {
     pub probe: &'a Probe,
+    pub model: &'a Model,
     pub fixed: &'a Linearisation,
     pub lambda: f64,
     pub intrinsic: IntrinsicTerm,
+    pub extrinsic: ExtrinsicTerm,
     last: RefCell<Option<Evaluated>>,
     pub best: RefCell<(f64, Vec<f64>)>,
     /// Evaluations of σ and its gradient.
@@ -188,15 +256,18 @@ struct Scratch {
 impl<'a> InnerProblem<'a> {
     pub(crate) fn new(
         probe: &'a Probe,
+        model: &'a Model,
         fixed: &'a Linearisation,
         lambda: f64,
-        intrinsic: IntrinsicTerm,
+        params: &JointParams,
     ) -> Self {
         Self {
             probe,
+            model,
             fixed,
             lambda,
-            intrinsic,
+            intrinsic: params.intrinsic,
+            extrinsic: params.extrinsic,
             last: RefCell::new(None),
             best: RefCell::new((f64::INFINITY, Vec::new())),
             evaluations: Cell::new(0),
@@ -274,8 +345,13 @@ impl<'a> InnerProblem<'a> {
                 gradient[3 * b + m] -= g;
             }
         }
+        // The two-sided term is the mean of its halves: each half's gradient is halved.
+        let half = match self.extrinsic {
+            ExtrinsicTerm::OneSided => 1.0,
+            ExtrinsicTerm::TwoSided => 0.5,
+        };
         let mut extrinsic = 0.0;
-        let scale = 2.0 * self.lambda / n as f64;
+        let scale = 2.0 * half * self.lambda / n as f64;
         for (i, (y, normal)) in self
             .fixed
             .targets
@@ -300,7 +376,48 @@ impl<'a> InnerProblem<'a> {
                 }
             }
         }
-        (intrinsic + self.lambda * extrinsic / n as f64, gradient)
+        let cost = match self.extrinsic {
+            ExtrinsicTerm::OneSided => intrinsic + self.lambda * extrinsic / n as f64,
+            ExtrinsicTerm::TwoSided => {
+                let covered = self.coverage(z, &mut gradient);
+                intrinsic + self.lambda * 0.5 * (extrinsic / n as f64 + covered)
+            }
+        };
+        (cost, gradient)
+    }
+
+    /// The two-sided term's other half at the flattened `z`, `(1/M) Σ_k d²(y_k, Ẑ)` with each
+    /// model point's place on the probe's triangles fixed (its corners and weights), and its
+    /// gradient (with the half's weight λ/2) added to `gradient`.
+    fn coverage(&self, z: &[f64], gradient: &mut [f64]) -> f64 {
+        let m = self.fixed.coverage.len();
+        let scale = self.lambda / m as f64;
+        let mut sum = 0.0;
+        for (y, nearest) in self.model.surface_points().zip(&self.fixed.coverage) {
+            let mut d = vec3::scale(*y, -1.0);
+            for (&corner, &weight) in nearest.corners.iter().zip(&nearest.weights) {
+                let c = 3 * corner as usize;
+                d = vec3::add(d, vec3::scale([z[c], z[c + 1], z[c + 2]], weight));
+            }
+            let pull = match nearest.normal {
+                Some(n) => {
+                    let along = vec3::dot(d, n);
+                    sum += along * along;
+                    vec3::scale(n, along)
+                }
+                None => {
+                    sum += vec3::dot(d, d);
+                    d
+                }
+            };
+            for (&corner, &weight) in nearest.corners.iter().zip(&nearest.weights) {
+                let c = 3 * corner as usize;
+                for k in 0..3 {
+                    gradient[c + k] += scale * weight * pull[k];
+                }
+            }
+        }
+        sum / m as f64
     }
 }
 
@@ -333,7 +450,9 @@ pub(crate) fn unflatten(z: &[f64]) -> Vec<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::ClosestPoint;
     use crate::probe::tests::grid;
+    use crate::probe::{Probe, Reference};
     use mesh::SplitMix64;
 
     fn flat_model() -> Model {
@@ -346,12 +465,48 @@ mod tests {
         Model::new(points, vec![[0, 1, 2], [0, 2, 3]]).expect("sound")
     }
 
-    /// The gradient of eqs. 25–29 against central differences of σ, with 𝓘 and Y* fixed at a
-    /// randomly deformed grid.
+    /// A `kx` × `ky` grid of unit spacing at height `height(x, y)`, as a model.
+    fn grid_model(kx: usize, ky: usize, mut height: impl FnMut(usize, usize) -> f64) -> Model {
+        let mut points = Vec::new();
+        for y in 0..ky {
+            for x in 0..kx {
+                points.push([x as f64, y as f64, height(x, y)]);
+            }
+        }
+        let id = |x: usize, y: usize| (y * kx + x) as u32;
+        let mut triangles = Vec::new();
+        for y in 0..ky - 1 {
+            for x in 0..kx - 1 {
+                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+            }
+        }
+        Model::new(points, triangles).expect("sound")
+    }
+
+    fn params(
+        intrinsic: IntrinsicTerm,
+        extrinsic: ExtrinsicTerm,
+        closest: ClosestPoint,
+        misfit: Misfit,
+    ) -> JointParams {
+        JointParams {
+            intrinsic,
+            extrinsic,
+            closest,
+            misfit,
+            ..JointParams::default()
+        }
+    }
+
+    /// The gradient of eqs. 25–29 (and of the two-sided term's other half) against central
+    /// differences of σ, with 𝓘, Y* and the model points' places on the probe fixed at a
+    /// randomly deformed grid over a bumpy model.
     #[test]
     fn gradient_agrees_with_finite_differences() {
         let probe = grid(5);
-        let model = flat_model();
+        let mut rng = SplitMix64::new(5);
+        let bumpy = grid_model(7, 6, |_, _| 0.4 * rng.next_f64() - 0.2);
         let mut rng = SplitMix64::new(11);
         let z: Vec<[f64; 3]> = probe
             .positions()
@@ -364,31 +519,36 @@ mod tests {
                 ]
             })
             .collect();
-        for term in [IntrinsicTerm::Global, IntrinsicTerm::Local] {
-            for (rule, misfit) in [
-                (ClosestPoint::Surface, Misfit::Point),
-                (ClosestPoint::Surface, Misfit::Plane),
-                (ClosestPoint::InverseDistance { k: 3 }, Misfit::Point),
-            ] {
-                let fixed = linearise(&probe, &model, rule, term, misfit, &z);
-                let problem = InnerProblem::new(&probe, &fixed, 0.7, term);
-                let flat = flatten(&z);
-                let (cost, gradient) = problem.evaluate(&flat);
-                // At the linearisation point the fixed cost is the true one.
-                assert!((cost - fixed.terms.cost(0.7)).abs() < 1e-12 * cost.max(1.0));
-                let h = 1e-6;
-                for k in 0..flat.len() {
-                    let mut plus = flat.clone();
-                    plus[k] += h;
-                    let mut minus = flat.clone();
-                    minus[k] -= h;
-                    let numeric =
-                        (problem.evaluate(&plus).0 - problem.evaluate(&minus).0) / (2.0 * h);
-                    assert!(
-                        (numeric - gradient[k]).abs() < 1e-6 * (1.0 + gradient[k].abs()),
-                        "{term:?} {rule:?} {misfit:?} coordinate {k}: {numeric} vs {}",
-                        gradient[k]
-                    );
+        for model in [flat_model(), bumpy] {
+            for term in [IntrinsicTerm::Global, IntrinsicTerm::Local] {
+                for extrinsic in [ExtrinsicTerm::OneSided, ExtrinsicTerm::TwoSided] {
+                    for (rule, misfit) in [
+                        (ClosestPoint::Surface, Misfit::Point),
+                        (ClosestPoint::Surface, Misfit::Plane),
+                        (ClosestPoint::InverseDistance { k: 3 }, Misfit::Point),
+                    ] {
+                        let params = params(term, extrinsic, rule, misfit);
+                        let fixed = linearise(&probe, &model, &params, &z).unwrap();
+                        let problem = InnerProblem::new(&probe, &model, &fixed, 0.7, &params);
+                        let flat = flatten(&z);
+                        let (cost, gradient) = problem.evaluate(&flat);
+                        // At the linearisation point the fixed cost is the true one.
+                        assert!((cost - fixed.terms.cost(0.7)).abs() < 1e-12 * cost.max(1.0));
+                        let h = 1e-6;
+                        for k in 0..flat.len() {
+                            let mut plus = flat.clone();
+                            plus[k] += h;
+                            let mut minus = flat.clone();
+                            minus[k] -= h;
+                            let numeric = (problem.evaluate(&plus).0 - problem.evaluate(&minus).0)
+                                / (2.0 * h);
+                            assert!(
+                                (numeric - gradient[k]).abs() < 1e-6 * (1.0 + gradient[k].abs()),
+                                "{term:?} {extrinsic:?} {rule:?} {misfit:?} coordinate {k}: {numeric} vs {}",
+                                gradient[k]
+                            );
+                        }
+                    }
                 }
             }
         }
@@ -397,16 +557,75 @@ mod tests {
     #[test]
     fn the_undeformed_probe_has_no_intrinsic_cost() {
         let probe = grid(4);
-        let fixed = linearise(
-            &probe,
-            &flat_model(),
-            ClosestPoint::Surface,
-            IntrinsicTerm::Global,
-            Misfit::Plane,
-            probe.positions(),
-        );
+        let params = JointParams::default();
+        let fixed = linearise(&probe, &flat_model(), &params, probe.positions()).unwrap();
         assert_eq!(fixed.terms.intrinsic, 0.0);
         // Every point is 1 below the model's plane.
         assert!((fixed.terms.extrinsic - 1.0).abs() < 1e-12);
+    }
+
+    /// A probe on itself fits exactly by either term.
+    #[test]
+    fn a_probe_on_itself_has_no_misfit_either_way() {
+        let probe = grid(5);
+        let model = Model::new(probe.positions().to_vec(), probe.triangles().to_vec()).unwrap();
+        for extrinsic in [ExtrinsicTerm::OneSided, ExtrinsicTerm::TwoSided] {
+            let params = JointParams {
+                extrinsic,
+                ..JointParams::default()
+            };
+            let fixed = linearise(&probe, &model, &params, probe.positions()).unwrap();
+            assert_eq!(fixed.terms.extrinsic, 0.0, "{extrinsic:?}");
+        }
+    }
+
+    /// A 3 × 3 probe lying on the first half of a 5 × 3 model: it fits one-sidedly at no
+    /// misfit; the two-sided term adds the model points it leaves uncovered, the six at x = 3
+    /// and x = 4, at distances 1 and 2 from its edge x = 2: (3·1 + 3·4) / 15 = 1, halved.
+    #[test]
+    fn a_probe_covering_part_of_the_model_pays_only_the_two_sided_term() {
+        let probe = grid(3);
+        let model = grid_model(5, 3, |_, _| 0.0);
+        let term = |extrinsic| {
+            let params = JointParams {
+                extrinsic,
+                ..JointParams::default()
+            };
+            linearise(&probe, &model, &params, probe.positions())
+                .unwrap()
+                .terms
+                .extrinsic
+        };
+        assert_eq!(term(ExtrinsicTerm::OneSided), 0.0);
+        assert!((term(ExtrinsicTerm::TwoSided) - 0.5).abs() < 1e-12);
+        // The first four model points, (0..3, 0): only (3, 0) is off the probe, by 1.
+        let params = JointParams {
+            extrinsic: ExtrinsicTerm::TwoSided,
+            coverage_points: Some(4),
+            ..JointParams::default()
+        };
+        let first = linearise(&probe, &model, &params, probe.positions()).unwrap();
+        assert!((first.terms.extrinsic - 0.125).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_two_sided_term_needs_the_probes_triangles() {
+        let grid = grid(3);
+        let edges = grid.edges().to_vec();
+        let bare = Probe::new(
+            grid.positions().to_vec(),
+            &edges,
+            Vec::new(),
+            Reference::Graph,
+        )
+        .unwrap();
+        let params = JointParams {
+            extrinsic: ExtrinsicTerm::TwoSided,
+            ..JointParams::default()
+        };
+        let err = linearise(&bare, &flat_model(), &params, bare.positions())
+            .err()
+            .expect("refused");
+        assert!(err.to_string().contains("probe's triangles"), "{err}");
     }
 }

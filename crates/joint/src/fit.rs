@@ -11,7 +11,8 @@ use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 
 use crate::cost::{
-    InnerProblem, IntrinsicTerm, Linearisation, Misfit, Terms, flatten, linearise, unflatten,
+    ExtrinsicTerm, InnerProblem, IntrinsicTerm, Linearisation, Misfit, Terms, flatten, linearise,
+    unflatten,
 };
 use crate::error::JointError;
 use crate::model::{ClosestPoint, Model};
@@ -47,6 +48,12 @@ impl Solver {
 pub struct JointParams {
     /// Which intrinsic term (default the global one of eq. 24).
     pub intrinsic: IntrinsicTerm,
+    /// Which extrinsic term (default the paper's one-sided one of eq. 19).
+    pub extrinsic: ExtrinsicTerm,
+    /// The two-sided term's model points: the first this many of those on its triangles
+    /// (`None`: all). A model in farthest-point order (the runner's) makes a prefix a coarser
+    /// sampling, so the probe's size here measures both halves at one resolution.
+    pub coverage_points: Option<usize>,
     /// How y* is found (default the exact closest point on the model's triangles).
     pub closest: ClosestPoint,
     /// How the inner problem models the misfit around y* (default point-to-plane).
@@ -75,6 +82,8 @@ impl Default for JointParams {
     fn default() -> Self {
         Self {
             intrinsic: IntrinsicTerm::Global,
+            extrinsic: ExtrinsicTerm::OneSided,
+            coverage_points: None,
             closest: ClosestPoint::Surface,
             misfit: Misfit::Plane,
             solver: Solver::ConjugateGradient,
@@ -115,6 +124,9 @@ impl JointParams {
         // A share of the probe's diameter: at 1 or more every fit stops at once.
         if !(self.tolerance >= 0.0 && self.tolerance < 1.0) {
             return bad("tolerance", self.tolerance.to_string(), "in [0, 1)");
+        }
+        if self.coverage_points == Some(0) {
+            return bad("coverage_points", "0".into(), "at least 1 model point");
         }
         if let ClosestPoint::InverseDistance { k } = self.closest
             && !(1..=64).contains(&k)
@@ -196,6 +208,7 @@ impl Gradient for Shared<'_, '_> {
 /// Step 3: a Z that decreases σ of eq. 30 from `z` (or `z` itself if none is found).
 fn inner_step(
     probe: &Probe,
+    model: &Model,
     fixed: &Linearisation,
     lambda: f64,
     z: &[[f64; 3]],
@@ -203,7 +216,7 @@ fn inner_step(
     profile: &mut FitProfile,
 ) -> Vec<[f64; 3]> {
     let started = Instant::now();
-    let problem = InnerProblem::new(probe, fixed, lambda, params.intrinsic);
+    let problem = InnerProblem::new(probe, model, fixed, lambda, params);
     let start = flatten(z);
     let (cost, _) = problem.evaluate(&start);
     let iterations = params.max_inner as u64;
@@ -262,24 +275,14 @@ pub fn fit(
             expected: "a finite number ≥ 0",
         });
     }
-    let relinearise = |z: &[[f64; 3]]| {
-        linearise(
-            probe,
-            model,
-            params.closest,
-            params.intrinsic,
-            params.misfit,
-            z,
-        )
-    };
     let mut profile = FitProfile::default();
     let mut relinearise = |z: &[[f64; 3]]| {
-        let fixed = relinearise(z);
+        let fixed = linearise(probe, model, params, z)?;
         profile.add(&fixed);
-        fixed
+        Ok::<_, JointError>(fixed)
     };
     let mut z = z.to_vec();
-    let mut here = relinearise(&z);
+    let mut here = relinearise(&z)?;
     let mut best = (here.terms, z.clone());
     let tolerance = params.tolerance * probe.diameter();
     let mut converged = false;
@@ -287,8 +290,8 @@ pub fn fit(
     let mut inner_profile = FitProfile::default();
     while outer_iterations < params.max_outer {
         outer_iterations += 1;
-        let mut next = inner_step(probe, &here, lambda, &z, params, &mut inner_profile);
-        let mut there = relinearise(&next);
+        let mut next = inner_step(probe, model, &here, lambda, &z, params, &mut inner_profile);
+        let mut there = relinearise(&next)?;
         if there.terms.cost(lambda) >= here.terms.cost(lambda) {
             inner_profile.rises += 1;
         }
@@ -301,7 +304,7 @@ pub fn fit(
                     .zip(&next)
                     .map(|(a, b)| std::array::from_fn(|m| 0.5 * (a[m] + b[m])))
                     .collect();
-                there = relinearise(&next);
+                there = relinearise(&next)?;
             }
             if there.terms.cost(lambda) >= here.terms.cost(lambda) {
                 converged = true;
@@ -336,15 +339,7 @@ pub fn terms(
     params: &JointParams,
 ) -> Result<Terms, JointError> {
     check_start(probe, z)?;
-    Ok(linearise(
-        probe,
-        model,
-        params.closest,
-        params.intrinsic,
-        params.misfit,
-        z,
-    )
-    .terms)
+    Ok(linearise(probe, model, params, z)?.terms)
 }
 
 pub(crate) fn check_start(probe: &Probe, z: &[[f64; 3]]) -> Result<(), JointError> {
@@ -449,6 +444,69 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A 3 × 3 probe on the first half of a 5 × 3 plane: one-sidedly it already fits, so it
+    /// stays; two-sidedly it is stretched towards the uncovered half at large λ, trading
+    /// stretch for coverage, and less so at small λ.
+    #[test]
+    fn the_two_sided_term_stretches_a_partial_probe_over_the_model() {
+        let probe = grid(3);
+        let mut points = Vec::new();
+        for y in 0..3 {
+            for x in 0..5 {
+                points.push([x as f64, y as f64, 0.0]);
+            }
+        }
+        let id = |x: u32, y: u32| y * 5 + x;
+        let mut triangles = Vec::new();
+        for y in 0..2 {
+            for x in 0..4 {
+                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+            }
+        }
+        let model = Model::new(points, triangles).unwrap();
+        let with = |extrinsic, lambda| {
+            let params = JointParams {
+                extrinsic,
+                tolerance: 1e-6,
+                max_outer: 200,
+                ..JointParams::default()
+            };
+            fit(&probe, &model, probe.positions(), lambda, &params).unwrap()
+        };
+        let still = with(ExtrinsicTerm::OneSided, 100.0);
+        assert_eq!(still.z, probe.positions());
+        let start = terms(
+            &probe,
+            &model,
+            probe.positions(),
+            &JointParams {
+                extrinsic: ExtrinsicTerm::TwoSided,
+                ..JointParams::default()
+            },
+        )
+        .unwrap();
+        let (loose, tight) = (
+            with(ExtrinsicTerm::TwoSided, 0.1),
+            with(ExtrinsicTerm::TwoSided, 100.0),
+        );
+        assert!(
+            tight.terms.extrinsic < 0.2 * start.extrinsic,
+            "{:?} from {start:?}",
+            tight.terms
+        );
+        assert!(
+            tight.terms.intrinsic > loose.terms.intrinsic,
+            "{tight:?} {loose:?}"
+        );
+        assert!(
+            loose.terms.extrinsic > tight.terms.extrinsic,
+            "{tight:?} {loose:?}"
+        );
+        let reach = tight.z.iter().map(|p| p[0]).fold(f64::MIN, f64::max);
+        assert!(reach > 3.0, "the probe reaches x = {reach}");
     }
 
     #[test]

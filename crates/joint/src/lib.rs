@@ -28,7 +28,7 @@ mod path_tensor;
 mod probe;
 mod scalar;
 
-pub use cost::{IntrinsicTerm, Misfit, Terms};
+pub use cost::{ExtrinsicTerm, IntrinsicTerm, Misfit, Terms};
 pub use error::JointError;
 pub use fit::{Fit, FitProfile, JointParams, Solver, fit, terms};
 pub use frontier::{

@@ -31,12 +31,25 @@ impl ClosestPoint {
     }
 }
 
+/// The closest point on a model's triangles and where it lies: `point` is `Σ weights[c] ·
+/// points[corners[c]]` (a vertex repeats its index with weights 1, 0, 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Nearest {
+    pub point: [f64; 3],
+    /// The triangle's unit normal where the point is inside it (not on an edge or corner).
+    pub normal: Option<[f64; 3]>,
+    pub corners: [u32; 3],
+    pub weights: [f64; 3],
+}
+
 #[derive(Debug)]
 /// A model surface: M points and their triangles, with k-d trees of the points and of the
 /// triangles' centres.
 pub struct Model {
     points: Vec<[f64; 3]>,
     triangles: Vec<[u32; 3]>,
+    /// The points on some triangle, by index.
+    surface: Vec<u32>,
     /// The points on a triangle, one per position (kiddo's buckets cannot hold more than 32
     /// items at one position).
     point_tree: KdTree<f64, 3>,
@@ -117,9 +130,11 @@ impl Model {
         for (g, &k) in coincident.first.iter().enumerate() {
             small_tree.add(&centres[k], g as u64);
         }
+        let surface = (0..n as u32).filter(|&v| on_surface[v as usize]).collect();
         Ok(Self {
             points,
             triangles,
+            surface,
             point_tree,
             small_tree,
             small_groups,
@@ -139,6 +154,12 @@ impl Model {
         &self.triangles
     }
 
+    /// The points that lie on a triangle (all of a sample mesh's), in index order: the model's
+    /// side of the two-sided extrinsic term.
+    pub(crate) fn surface_points(&self) -> impl Iterator<Item = &[f64; 3]> {
+        self.surface.iter().map(|&v| &self.points[v as usize])
+    }
+
     /// y* for the point `z` by `rule`.
     pub fn closest(&self, z: [f64; 3], rule: ClosestPoint) -> [f64; 3] {
         self.target(z, rule).0
@@ -154,10 +175,22 @@ impl Model {
     }
 
     fn closest_on_surface(&self, z: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
+        let nearest = self.nearest_on_surface(z);
+        (nearest.point, nearest.normal)
+    }
+
+    /// The exact closest point to `z` on the triangles, with where it lies on them.
+    pub(crate) fn nearest_on_surface(&self, z: [f64; 3]) -> Nearest {
         // A surface point (the nearest vertex) bounds the distance; every triangle that could
         // hold a nearer point has its centre within that bound plus its own radius.
         let nearest = self.point_tree.nearest_one::<SquaredEuclidean>(&z);
-        let mut best = (self.points[nearest.item as usize], None);
+        let v = nearest.item as u32;
+        let mut best = Nearest {
+            point: self.points[v as usize],
+            normal: None,
+            corners: [v; 3],
+            weights: [1.0, 0.0, 0.0],
+        };
         let mut best_d2 = nearest.distance;
         let reach = best_d2.sqrt() + self.small_radius;
         let candidates = self
@@ -180,16 +213,18 @@ impl Model {
                 continue;
             }
             let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
-            let (q, inside) = closest_in_triangle(z, a, b, c);
+            let (q, inside, weights) = closest_in_triangle(z, a, b, c);
             let d2 = vec3::dot(vec3::sub(q, z), vec3::sub(q, z));
             if d2 < best_d2 {
                 best_d2 = d2;
                 let normal = vec3::cross(vec3::sub(b, a), vec3::sub(c, a));
                 let length = vec3::norm(normal);
-                best = (
-                    q,
-                    (inside && length > 0.0).then(|| vec3::scale(normal, 1.0 / length)),
-                );
+                best = Nearest {
+                    point: q,
+                    normal: (inside && length > 0.0).then(|| vec3::scale(normal, 1.0 / length)),
+                    corners: self.triangles[t],
+                    weights,
+                };
             }
         }
         best
@@ -218,8 +253,15 @@ pub fn closest_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -
     closest_in_triangle(p, a, b, c).0
 }
 
-/// The closest point, and whether it is inside the triangle (not on an edge or corner).
-fn closest_in_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([f64; 3], bool) {
+/// The closest point, whether it is inside the triangle (not on an edge or corner), and its
+/// barycentric weights on `a`, `b`, `c` (the point itself is computed as before the weights
+/// were added, to the bit).
+fn closest_in_triangle(
+    p: [f64; 3],
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+) -> ([f64; 3], bool, [f64; 3]) {
     use vec3::{add, dot, scale, sub};
     let ab = sub(b, a);
     let ac = sub(c, a);
@@ -227,47 +269,54 @@ fn closest_in_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([
     let d1 = dot(ab, ap);
     let d2 = dot(ac, ap);
     if d1 <= 0.0 && d2 <= 0.0 {
-        return (a, false);
+        return (a, false, [1.0, 0.0, 0.0]);
     }
     let bp = sub(p, b);
     let d3 = dot(ab, bp);
     let d4 = dot(ac, bp);
     if d3 >= 0.0 && d4 <= d3 {
-        return (b, false);
+        return (b, false, [0.0, 1.0, 0.0]);
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return (add(a, scale(ab, d1 / (d1 - d3))), false);
+        let t = d1 / (d1 - d3);
+        return (add(a, scale(ab, t)), false, [1.0 - t, t, 0.0]);
     }
     let cp = sub(p, c);
     let d5 = dot(ab, cp);
     let d6 = dot(ac, cp);
     if d6 >= 0.0 && d5 <= d6 {
-        return (c, false);
+        return (c, false, [0.0, 0.0, 1.0]);
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return (add(a, scale(ac, d2 / (d2 - d6))), false);
+        let t = d2 / (d2 - d6);
+        return (add(a, scale(ac, t)), false, [1.0 - t, 0.0, t]);
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return (
-            add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)))),
-            false,
-        );
+        let t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (add(b, scale(sub(c, b), t)), false, [0.0, 1.0 - t, t]);
     }
     let denominator = va + vb + vc;
     if denominator <= 0.0 {
         // A degenerate triangle: the nearest of its corners.
-        let corner = [a, b, c]
-            .into_iter()
-            .min_by(|x, y| vec3::distance(*x, p).total_cmp(&vec3::distance(*y, p)))
+        let corner = (0..3)
+            .min_by(|&x, &y| {
+                vec3::distance([a, b, c][x], p).total_cmp(&vec3::distance([a, b, c][y], p))
+            })
             .expect("three corners");
-        return (corner, false);
+        let mut weights = [0.0; 3];
+        weights[corner] = 1.0;
+        return ([a, b, c][corner], false, weights);
     }
     let v = vb / denominator;
     let w = vc / denominator;
-    (add(a, add(scale(ab, v), scale(ac, w))), true)
+    (
+        add(a, add(scale(ab, v), scale(ac, w))),
+        true,
+        [1.0 - v - w, v, w],
+    )
 }
 
 #[cfg(test)]

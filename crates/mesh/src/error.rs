@@ -169,6 +169,16 @@ pub enum MeshError {
         /// How many it has.
         n_corners: usize,
     },
+    /// A decimation that cannot reach its target.
+    #[error("cannot decimate a mesh of {vertices} vertices to {target}: {reason}")]
+    Decimation {
+        /// The mesh's vertices.
+        vertices: usize,
+        /// The vertices asked for.
+        target: usize,
+        /// Why not.
+        reason: String,
+    },
     /// No vertices or no faces (before or after repairs).
     #[error("{at}: the mesh is empty: {what}")]
     Empty {
@@ -193,7 +203,9 @@ impl MeshError {
 
     fn location_mut(&mut self) -> Option<&mut Location> {
         match self {
-            MeshError::Io { .. } | MeshError::UnknownFormat { .. } => None,
+            MeshError::Io { .. }
+            | MeshError::UnknownFormat { .. }
+            | MeshError::Decimation { .. } => None,
             MeshError::Syntax { at, .. }
             | MeshError::Unsupported { at, .. }
             | MeshError::Truncated { at, .. }
@@ -209,7 +221,9 @@ impl MeshError {
     /// The location the error names, if it names one inside a file.
     pub fn location(&self) -> Option<&Location> {
         match self {
-            MeshError::Io { .. } | MeshError::UnknownFormat { .. } => None,
+            MeshError::Io { .. }
+            | MeshError::UnknownFormat { .. }
+            | MeshError::Decimation { .. } => None,
             MeshError::Syntax { at, .. }
             | MeshError::Unsupported { at, .. }
             | MeshError::Truncated { at, .. }

@@ -6,6 +6,7 @@
 //! This crate knows nothing of any shape-comparison method.
 
 pub mod coincident;
+pub mod decimate;
 pub mod error;
 pub mod io;
 mod mesh;
@@ -17,6 +18,7 @@ pub mod sampling;
 pub mod vec3;
 
 pub use coincident::Coincident;
+pub use decimate::decimate;
 pub use error::{Location, MeshError, Position};
 pub use io::{MeshFormat, read_mesh, write_mesh};
 pub use mesh::{Adjacency, BoundingBox, Components, EdgeCounts, Mesh, ScaleNormalization};

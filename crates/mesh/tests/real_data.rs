@@ -91,3 +91,56 @@ fn tosca_sizes_match_the_data_readme() {
     assert!((size - 143.0).abs() < 2.0, "sqrt(area) = {size}");
     assert_eq!(mesh.connected_components().len(), 1);
 }
+
+/// Decimation makes another meshing of the same shape: on TOSCA bodies of 25,000 to 52,000
+/// vertices, at 5,000 and 2,000 vertices the surface keeps its topology (Euler
+/// characteristic, components), its area to 2%, and no triangle is thinner than the worst of
+/// the input or the decimation's own floor.
+#[test]
+fn decimated_tosca_bodies_keep_their_topology_and_area() {
+    let Some(dir) = testdata::data_dir("decimated_tosca_bodies_keep_their_topology_and_area")
+    else {
+        return;
+    };
+    for name in ["michael0", "cat0", "gorilla1"] {
+        let path = dir.join("tosca").join(format!("{name}.off"));
+        let (mesh, _) = read_mesh(&path, &RepairOptions::default()).unwrap();
+        for target in [5000, 2000] {
+            let small = mesh::decimate(&mesh, target).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(small.n_vertices(), target);
+            assert_eq!(
+                small.euler_characteristic(),
+                mesh.euler_characteristic(),
+                "{name} at {target}"
+            );
+            assert_eq!(
+                small.connected_components().len(),
+                mesh.connected_components().len(),
+                "{name} at {target}"
+            );
+            let thinnest = |m: &mesh::Mesh| {
+                let areas = m.face_areas();
+                (0..m.n_triangles())
+                    .map(|t| {
+                        let [a, b, c] = m.triangle_corners(t);
+                        let squared = |u: [f64; 3], v: [f64; 3]| {
+                            (0..3).map(|k| (u[k] - v[k]).powi(2)).sum::<f64>()
+                        };
+                        let edges = squared(a, b) + squared(b, c) + squared(c, a);
+                        4.0 * 3f64.sqrt() * areas[t] / edges
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let floor = thinnest(&mesh).min(0.1);
+            assert!(
+                thinnest(&small) >= floor * (1.0 - 1e-9),
+                "{name} at {target}"
+            );
+            let ratio = small.total_area() / mesh.total_area();
+            assert!(
+                (ratio - 1.0).abs() < 0.02,
+                "{name} at {target}: area ratio {ratio}"
+            );
+        }
+    }
+}

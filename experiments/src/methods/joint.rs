@@ -67,6 +67,12 @@ struct Keys {
     /// y*: `"surface"` (exact closest point) or `"inverse-distance"` (the paper's rule).
     #[serde(skip_serializing_if = "Option::is_none")]
     closest: Option<ClosestKind>,
+    /// d_ext: `"one-sided"` (probe to model, eq. 19) or `"two-sided"` (and model to probe).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    extrinsic: Option<joint::ExtrinsicTerm>,
+    /// With `"two-sided"`: the model's first samples measured against the probe.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    coverage_points: Option<usize>,
     /// The inner problem's misfit: `"plane"` (point-to-plane) or `"point"` (eq. 29).
     #[serde(skip_serializing_if = "Option::is_none")]
     misfit: Option<joint::Misfit>,
@@ -228,8 +234,30 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         bail!("closest_k applies only with closest = \"inverse-distance\"");
     }
     let d = joint::JointParams::default();
+    let extrinsic = keys.extrinsic.unwrap_or(d.extrinsic);
+    // The model at the probe's resolution: its first n_probe samples are a farthest-point
+    // sampling as the probe is, so both halves of the two-sided term weigh equal shares of
+    // area, and the half costs as many closest-point queries as the other.
+    let coverage_points = match (extrinsic, keys.coverage_points) {
+        (joint::ExtrinsicTerm::OneSided, Some(_)) => {
+            bail!("coverage_points applies only with extrinsic = \"two-sided\"")
+        }
+        (joint::ExtrinsicTerm::OneSided, None) => None,
+        (joint::ExtrinsicTerm::TwoSided, given) => {
+            let k = given.unwrap_or(n_probe);
+            if k == 0 || k > sampling.n_samples {
+                bail!(
+                    "coverage_points = {k}: from 1 to n_samples = {} (the model's first samples)",
+                    sampling.n_samples
+                );
+            }
+            Some(k)
+        }
+    };
     let params = joint::JointParams {
         intrinsic: keys.intrinsic.unwrap_or(d.intrinsic),
+        extrinsic,
+        coverage_points,
         closest: match closest_kind {
             ClosestKind::Surface => joint::ClosestPoint::Surface,
             ClosestKind::InverseDistance => joint::ClosestPoint::InverseDistance {
@@ -244,6 +272,11 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         safeguard: keys.safeguard.unwrap_or(d.safeguard),
     };
     params.check()?;
+    if n_coarse != 0 && params.extrinsic == joint::ExtrinsicTerm::TwoSided {
+        bail!(
+            "n_coarse = {n_coarse} with extrinsic = \"two-sided\": the coarse level has no triangles for the model's points to be measured against; set n_coarse = 0 or extrinsic = \"one-sided\""
+        );
+    }
     Ok(Joint {
         name: name.to_string(),
         sampling,
@@ -664,6 +697,8 @@ impl Method for Joint {
                 init: Some(self.init.clone()),
                 closest: Some(closest),
                 closest_k,
+                extrinsic: Some(p.extrinsic),
+                coverage_points: p.coverage_points,
                 misfit: Some(p.misfit),
                 intrinsic: Some(p.intrinsic),
                 solver: Some(p.solver),
@@ -985,5 +1020,14 @@ mod tests {
         assert!(error("closest_k = 4").contains("inverse-distance"));
         assert!(error("n_coarse = 20").contains("n_coarse"));
         assert!(error("solver = \"newton\"").contains("solver"));
+        assert!(error("extrinsic = \"both\"").contains("extrinsic"));
+        assert!(error("coverage_points = 5").contains("two-sided"));
+        let many = error("extrinsic = \"two-sided\"\ncoverage_points = 51");
+        assert!(many.contains("coverage_points = 51"), "{many}");
+        let coarse = error("n_coarse = 5\nextrinsic = \"two-sided\"");
+        assert!(
+            coarse.contains("n_coarse = 5") && coarse.contains("two-sided"),
+            "{coarse}"
+        );
     }
 }
