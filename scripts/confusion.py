@@ -21,6 +21,8 @@ ROC's first point with FAR >= FRR and the one before it, linearly interpolated.
 import csv, math, sys
 from collections import Counter
 
+from eer import eer
+
 argv = sys.argv[1:]
 unwelded = "--unwelded" in argv
 k_scale = None
@@ -41,29 +43,6 @@ folder, methods = args[0], args[1:]
 summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
 methods = methods or summary
 shapes = {r["name"]: r for r in csv.DictReader(open(f"{folder}/shapes.csv"))}
-
-
-def eer(pairs):
-    """(EER, threshold) of (distance, same-class) pairs, as crates/eval/src/roc.rs."""
-    pairs = sorted(pairs)
-    n_same = sum(1 for _, s in pairs if s)
-    n_diff = len(pairs) - n_same
-    points = [(-math.inf, 0.0, 1.0)]
-    acc_same = acc_diff = 0
-    i = 0
-    while i < len(pairs):
-        j = i
-        while j < len(pairs) and pairs[j][0] == pairs[i][0]:
-            acc_same += pairs[j][1]
-            acc_diff += not pairs[j][1]
-            j += 1
-        points.append((pairs[i][0], acc_diff / n_diff, 1 - acc_same / n_same))
-        i = j
-    k = next(k for k, p in enumerate(points) if p[1] >= p[2])
-    (ta, fa_a, fr_a), (tb, fa_b, fr_b) = points[k - 1], points[k]
-    s = (fr_a - fa_a) / ((fr_a - fa_a) + (fa_b - fr_b))
-    threshold = ta + s * (tb - ta) if math.isfinite(ta) else tb
-    return 100 * (fa_a + s * (fa_b - fa_a)), threshold
 
 
 for method in methods:

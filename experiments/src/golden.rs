@@ -28,8 +28,8 @@ const GOLDEN: &[(&str, &str, &str)] = &[
     ("shape-dna-sampled", "16d3457ac3386f9a", "0e94f0e88832360f"),
     ("gmds", "f7cc5a26277e1215", "c00ea87f68a02bc2"),
     ("gmds-sample-mesh", "e8e3e30cb387517a", "de9d40ef6e16e20b"),
-    ("joint", "be722e7f513ddf94", "c4eec51c52cd9e60"),
-    ("joint-two-sided", "c1b727f1cb3a7cb4", "936a571588e74425"),
+    ("joint", "1f8956df98bb0234", "26af4644ea3f3416"),
+    ("joint-two-sided", "9bd8d7ccea465b98", "4f067c86f6fad165"),
 ];
 
 /// Where each method kind's key version is.

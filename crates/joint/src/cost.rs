@@ -86,8 +86,8 @@ pub enum ExtrinsicTerm {
     /// The mean of that half and the other: `½ [(1/N) Σ_i d²(z_i, Ŷ) + (1/K) Σ_k d²(y_k, Ẑ)]`,
     /// adding the squared distance of each of K model points (all, or the first
     /// `JointParams::coverage_points`) to the deformed probe's triangles, so a fit must also
-    /// cover the model. The mean of the halves (not their sum)
-    /// keeps d_ext the one-sided value where the two halves agree, so a λ weighs the same.
+    /// cover the model. The mean of the halves (not their sum) keeps d_ext the one-sided
+    /// value where the two halves agree, so a λ weighs the same.
     TwoSided,
 }
 
@@ -199,7 +199,7 @@ pub(crate) fn linearise(
 }
 
 /// Why a two-sided fit cannot run without the probe's triangles.
-pub(crate) const NO_PROBE_TRIANGLES: &str = "the two-sided extrinsic term needs the probe's triangles (the model's points are measured against the deformed probe's surface), and the probe has none";
+const NO_PROBE_TRIANGLES: &str = "the two-sided extrinsic term needs the probe's triangles (the model's points are measured against the deformed probe's surface), and the probe has none";
 
 fn mean_squared_residual(values: &[f64], reference: &[f64]) -> f64 {
     let sum: f64 = values

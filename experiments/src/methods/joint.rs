@@ -58,6 +58,10 @@ struct Keys {
     /// ε of `fixed-intrinsic` (relative squared stretch).
     #[serde(skip_serializing_if = "Option::is_none")]
     epsilon: Option<f64>,
+    /// What divides the terms: `"pair"` (the probe's and the model's diameters) or `"probe"`
+    /// (the probe's squared diameter).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    normalize: Option<Normalization>,
     /// `"min"`, `"mean"` or `"max"` of d(i, j) and d(j, i).
     #[serde(skip_serializing_if = "Option::is_none")]
     symmetrize: Option<eval::Symmetrization>,
@@ -119,6 +123,19 @@ enum ScalarizationKind {
     Utopia,
 }
 
+/// What makes a pair's terms dimensionless (both are squared lengths).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum Normalization {
+    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units.
+    Probe,
+    /// The product of the probe's and the model's diameters (each its own probe's geodesic
+    /// diameter): the same divisor for d(i, j) and d(j, i), so a symmetrisation compares two
+    /// numbers in one unit. Divided by the probe's alone, the larger shape's direction is
+    /// divided by the larger number, and `min` favours it whatever its fit.
+    Pair,
+}
+
 /// The name of a `joint::ClosestPoint` (its `k` is the key `closest_k`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -147,6 +164,7 @@ pub struct Joint {
     reference: ReferenceKind,
     lambdas: Vec<f64>,
     scalarization: joint::Scalarization,
+    normalize: Normalization,
     symmetrize: eval::Symmetrization,
     init: Vec<String>,
     params: joint::JointParams,
@@ -285,6 +303,7 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         reference: keys.reference.unwrap_or(ReferenceKind::Graph),
         lambdas,
         scalarization,
+        normalize: keys.normalize.unwrap_or(Normalization::Probe),
         // The smaller of the two directions: a welded probe cannot open its weld to fit the
         // unwelded model, while the unwelded probe fits the welded model (the glove fits the
         // hand with glued fingers, section 3), so one direction survives topological noise.
@@ -428,17 +447,34 @@ pub struct JointPoint {
 pub struct JointRecord {
     /// The probe's squared diameter (mesh units squared) that normalises the terms.
     pub scale: f64,
+    /// The model's squared diameter (its own probe's, as `scale` is the probe's).
+    pub model_scale: f64,
     /// One point per λ, in sweep order.
     pub points: Vec<JointPoint>,
 }
 
 impl JointRecord {
-    /// The normalised `(d_int, d_ext)` of every λ.
+    /// `(d_int, d_ext)` of every λ divided by the probe's squared diameter.
     pub fn frontier(&self) -> Vec<(f64, f64)> {
         self.points
             .iter()
             .map(|p| (p.intrinsic, p.extrinsic))
             .collect()
+    }
+
+    /// `(d_int, d_ext)` of every λ divided as `normalize` says.
+    pub(crate) fn normalized_frontier(&self, normalize: Normalization) -> Vec<(f64, f64)> {
+        match normalize {
+            Normalization::Probe => self.frontier(),
+            Normalization::Pair => {
+                // scale / sqrt(scale · model_scale): the probe's diameter over the model's.
+                let factor = (self.scale / self.model_scale).sqrt();
+                self.points
+                    .iter()
+                    .map(|p| (p.intrinsic * factor, p.extrinsic * factor))
+                    .collect()
+            }
+        }
     }
 }
 
@@ -452,7 +488,9 @@ impl Record for JointRecord {
         self.points.iter().all(|p| p.converged)
     }
     fn encode(&self, out: &mut Encoder) {
-        out.f64(self.scale).usize(self.points.len());
+        out.f64(self.scale)
+            .f64(self.model_scale)
+            .usize(self.points.len());
         for p in &self.points {
             out.f64(p.lambda)
                 .f64(p.intrinsic)
@@ -464,6 +502,7 @@ impl Record for JointRecord {
     }
     fn decode(input: &mut Decoder) -> Option<Self> {
         let scale = input.f64()?;
+        let model_scale = input.f64()?;
         let n = input.usize()?;
         if n == 0 || n > 1 << 16 {
             return None;
@@ -480,7 +519,11 @@ impl Record for JointRecord {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(Self { scale, points })
+        Some(Self {
+            scale,
+            model_scale,
+            points,
+        })
     }
     /// The joint distance is directed (a frontier per ordered pair), so its records are never
     /// turned round.
@@ -693,6 +736,7 @@ impl Method for Joint {
                 scalarization: Some(scalarization),
                 scalar_lambda,
                 epsilon,
+                normalize: Some(self.normalize),
                 symmetrize: Some(self.symmetrize),
                 init: Some(self.init.clone()),
                 closest: Some(closest),
@@ -724,7 +768,7 @@ impl Method for Joint {
     fn compare_key(&self) -> String {
         // Not the scalarisation: `distance` applies it to the records.
         format!(
-            "joint v1 lambdas={:?} init={:?} {:?}",
+            "joint v2 lambdas={:?} init={:?} {:?}",
             self.lambdas, self.init, self.params
         )
     }
@@ -735,7 +779,8 @@ impl Method for Joint {
         self.symmetrize
     }
     fn distance(&self, record: &JointRecord) -> f64 {
-        self.scalarization.of_points(&record.frontier())
+        self.scalarization
+            .of_points(&record.normalized_frontier(self.normalize))
     }
     fn frontiers(&self) -> Option<&dyn Frontiers> {
         Some(self)
@@ -927,8 +972,15 @@ impl Method for Joint {
         let starts = self.starts(a, b, pair, inputs)?;
         let frontier = self.sweep(a, b, &starts)?;
         let normalized = frontier.normalized();
+        let model_diameter = b.probe.diameter();
         Ok(JointRecord {
             scale: frontier.scale,
+            // As `joint::Frontier::scale` is made of the probe's.
+            model_scale: if model_diameter > 0.0 {
+                model_diameter * model_diameter
+            } else {
+                1.0
+            },
             points: frontier
                 .points
                 .iter()
@@ -968,6 +1020,7 @@ mod tests {
         };
         JointRecord {
             scale: 2.5,
+            model_scale: 10.0,
             points: vec![
                 point(0.1, 0.0, 2.0),
                 point(1.0, 1.0, 1.0),
@@ -984,7 +1037,7 @@ mod tests {
         let mut input = Decoder::new(&bytes);
         assert_eq!(JointRecord::decode(&mut input), Some(record()));
         let mut out = Encoder::new();
-        out.f64(1.0).usize(0);
+        out.f64(1.0).f64(1.0).usize(0);
         let bytes = out.finish();
         assert_eq!(JointRecord::decode(&mut Decoder::new(&bytes)), None);
     }
@@ -1004,6 +1057,18 @@ mod tests {
         assert_eq!(area.distance(&r), 2.0);
         let equal = joint("scalarization = \"equal\"");
         assert_eq!(equal.distance(&r), 1.0);
+    }
+
+    /// The pair normalisation divides by the probe's and the model's diameters, so d(i, j)
+    /// and d(j, i) share a divisor; it reads the same records as the probe's.
+    #[test]
+    fn the_pair_normalisation_rescales_by_the_diameters_ratio() {
+        let (probe, pair) = (joint(""), joint("normalize = \"pair\""));
+        assert_eq!(Method::compare_key(&probe), Method::compare_key(&pair));
+        let r = record();
+        // Diameters sqrt(2.5) and sqrt(10): a factor of 1/2.
+        assert_eq!(probe.distance(&r), 2.0);
+        assert_eq!(pair.distance(&r), 1.0);
     }
 
     #[test]

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Issue 46's table of candidates: for each results folder, the EER with and without the welded
+shapes of every method, and of each method with a directed matrix (ICP, the joint distance)
+under every symmetrisation of its two directions (standard library only).
+
+    python3 scripts/candidates.py results/paper-recognition-area /work/runs/remeshed-5000-units ...
+        [--methods gh,icp,joint,joint-two-sided]
+
+Prints one markdown table a folder: a row per method (and per symmetrisation where the folder
+has the method's directed matrix), "with welds / without". The EER is the eval crate's
+(scripts/eer.py); a method's own row reads its symmetric matrix, so it equals summary.csv.
+"""
+import csv, sys
+
+from eer import eer
+
+RULES = {"min": min, "mean": lambda a, b: (a + b) / 2, "max": max}
+
+
+def read_matrix(path):
+    rows = list(csv.reader(open(path)))
+    return rows[0][1:], [[float(x) for x in r[1:]] for r in rows[1:]]
+
+
+def rate(names, d, shapes, unwelded):
+    keep = [i for i, n in enumerate(names) if not (unwelded and shapes[n]["welded"] == "true")]
+    cls = {i: shapes[names[i]]["class"] for i in keep}
+    pairs = [(d[i][j], cls[i] == cls[j]) for a, i in enumerate(keep) for j in keep[a + 1:]]
+    return eer(pairs)[0]
+
+
+def main(argv):
+    methods = None
+    if "--methods" in argv:
+        at = argv.index("--methods")
+        methods = argv[at + 1].split(",")
+        del argv[at:at + 2]
+    for folder in argv:
+        summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
+        shapes = {r["name"]: r for r in csv.DictReader(open(f"{folder}/shapes.csv"))}
+        n_welded = sum(1 for s in shapes.values() if s["welded"] == "true")
+        print(f"\n{folder.rstrip('/').split('/')[-1]} ({len(shapes)} shapes, {n_welded} welded)\n")
+        print("| method | own matrix | min | mean | max |")
+        print("|---|---:|---:|---:|---:|")
+        for method in methods or summary:
+            if method not in summary:
+                sys.exit(f"{folder}: no method {method} in summary.csv")
+            names, d = read_matrix(f"{folder}/distances/{method}.csv")
+            cells = [" / ".join(f"{rate(names, d, shapes, u):.2f}" for u in (False, True))]
+            try:
+                names, directed = read_matrix(f"{folder}/distances/{method}.directed.csv")
+            except FileNotFoundError:
+                directed = None
+            for rule in RULES.values():
+                if directed is None:
+                    cells.append("")
+                    continue
+                n = len(names)
+                sym = [[rule(directed[i][j], directed[j][i]) for j in range(n)] for i in range(n)]
+                cells.append(" / ".join(f"{rate(names, sym, shapes, u):.2f}" for u in (False, True)))
+            print(f"| {method} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
