@@ -3,13 +3,18 @@
 shapes of every method, and of each method with a directed matrix (ICP, the joint distance)
 under every symmetrisation of its two directions (standard library only).
 
-    python3 scripts/candidates.py results/paper-recognition-area /work/runs/remeshed-5000-units ...
+    python3 scripts/candidates.py results/paper-recognition-area results/remeshed-5000-units ...
         [--methods gh,icp,joint,joint-two-sided]
+    python3 scripts/candidates.py FOLDER --ratio A B
+
 
 Prints one markdown table a folder: a row per method (and per symmetrisation where the folder
 has the method's directed matrix), "with welds / without". The EER is the eval crate's
 (scripts/eer.py); a method's own row reads its symmetric matrix, so it equals summary.csv.
+--ratio A B compares two methods' directed matrices pair by pair (two starts of one cost, say):
+the share of ordered pairs where A's distance is above B's, and the quartiles of A / B.
 """
+import statistics
 import csv, sys
 
 from eer import eer
@@ -29,7 +34,22 @@ def rate(names, d, shapes, unwelded):
     return eer(pairs)[0]
 
 
+def ratio(folder, a, b):
+    _, da = read_matrix(f"{folder}/distances/{a}.directed.csv")
+    _, db = read_matrix(f"{folder}/distances/{b}.directed.csv")
+    n = len(da)
+    r = [da[i][j] / db[i][j] for i in range(n) for j in range(n) if i != j]
+    q = statistics.quantiles(r, n=4)
+    above = 100 * sum(x > 1 for x in r) / len(r)
+    print(f"{a} / {b} over {len(r)} ordered pairs: above 1 in {above:.0f}%, quartiles "
+          + ", ".join(f"{x:.2f}" for x in q))
+
+
 def main(argv):
+    if "--ratio" in argv:
+        at = argv.index("--ratio")
+        ratio(argv[0], argv[at + 1], argv[at + 2])
+        return
     methods = None
     if "--methods" in argv:
         at = argv.index("--methods")
