@@ -269,6 +269,7 @@ pub fn from_soup(
     at: &mesh::Location,
 ) -> Result<Shape> {
     let (raw, report) = mesh::build_mesh(soup, &repair_options(preprocess), at)?;
+    let input_hash = mesh_hash(&raw);
     let (raw, repairs) = decimated(raw, report.summary(), preprocess, name)?;
     let (mesh, scale_factor) = raw.normalized(normalization(preprocess));
     Ok(Shape {
@@ -277,7 +278,7 @@ pub fn from_soup(
         welded: false,
         hash: mesh_hash(&mesh),
         n_components: mesh.connected_components().len(),
-        input_hash: mesh_hash(&raw),
+        input_hash,
         mesh,
         source: "memory".to_string(),
         repairs,
