@@ -451,6 +451,7 @@ pub(crate) fn unflatten(z: &[f64]) -> Vec<[f64; 3]> {
 mod tests {
     use super::*;
     use crate::model::ClosestPoint;
+    use crate::model::tests::grid_surface;
     use crate::probe::tests::grid;
     use crate::probe::{Probe, Reference};
     use mesh::SplitMix64;
@@ -466,21 +467,8 @@ mod tests {
     }
 
     /// A `kx` × `ky` grid of unit spacing at height `height(x, y)`, as a model.
-    fn grid_model(kx: usize, ky: usize, mut height: impl FnMut(usize, usize) -> f64) -> Model {
-        let mut points = Vec::new();
-        for y in 0..ky {
-            for x in 0..kx {
-                points.push([x as f64, y as f64, height(x, y)]);
-            }
-        }
-        let id = |x: usize, y: usize| (y * kx + x) as u32;
-        let mut triangles = Vec::new();
-        for y in 0..ky - 1 {
-            for x in 0..kx - 1 {
-                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
-                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
-            }
-        }
+    fn grid_model(kx: usize, ky: usize, height: impl FnMut(usize, usize) -> f64) -> Model {
+        let (points, triangles) = grid_surface(kx, ky, height);
         Model::new(points, triangles).expect("sound")
     }
 

@@ -452,20 +452,7 @@ mod tests {
     #[test]
     fn the_two_sided_term_stretches_a_partial_probe_over_the_model() {
         let probe = grid(3);
-        let mut points = Vec::new();
-        for y in 0..3 {
-            for x in 0..5 {
-                points.push([x as f64, y as f64, 0.0]);
-            }
-        }
-        let id = |x: u32, y: u32| y * 5 + x;
-        let mut triangles = Vec::new();
-        for y in 0..2 {
-            for x in 0..4 {
-                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
-                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
-            }
-        }
+        let (points, triangles) = crate::model::tests::grid_surface(5, 3, |_, _| 0.0);
         let model = Model::new(points, triangles).unwrap();
         let with = |extrinsic, lambda| {
             let params = JointParams {

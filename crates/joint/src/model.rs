@@ -320,9 +320,33 @@ fn closest_in_triangle(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use mesh::SplitMix64;
+
+    /// A `kx` × `ky` grid of unit spacing at height `height(x, y)`, two triangles a square:
+    /// its points (row by row) and triangles.
+    pub(crate) fn grid_surface(
+        kx: usize,
+        ky: usize,
+        mut height: impl FnMut(usize, usize) -> f64,
+    ) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let mut points = Vec::new();
+        for y in 0..ky {
+            for x in 0..kx {
+                points.push([x as f64, y as f64, height(x, y)]);
+            }
+        }
+        let id = |x: usize, y: usize| (y * kx + x) as u32;
+        let mut triangles = Vec::new();
+        for y in 0..ky - 1 {
+            for x in 0..kx - 1 {
+                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+            }
+        }
+        (points, triangles)
+    }
 
     /// Slow oracle: the closest point over a dense grid of barycentric points.
     fn sampled_closest(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
@@ -368,20 +392,8 @@ mod tests {
         // A bumpy 12 × 12 height field with one long triangle across it (a weld's bridge).
         let mut rng = SplitMix64::new(3);
         let k = 12;
-        let mut points = Vec::new();
-        for y in 0..k {
-            for x in 0..k {
-                points.push([x as f64, y as f64, 0.3 * rng.next_f64()]);
-            }
-        }
+        let (points, mut triangles) = grid_surface(k, k, |_, _| 0.3 * rng.next_f64());
         let id = |x: usize, y: usize| (y * k + x) as u32;
-        let mut triangles = Vec::new();
-        for y in 0..k - 1 {
-            for x in 0..k - 1 {
-                triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
-                triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
-            }
-        }
         triangles.push([id(0, 0), id(k - 1, 0), id(0, k - 1)]);
         let model = Model::new(points.clone(), triangles.clone()).expect("sound");
         assert_eq!(model.large.len(), 1);
