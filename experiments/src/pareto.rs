@@ -214,7 +214,7 @@ fn pareto_md(
 ) -> String {
     use joint::Scalarization;
     let mut text = format!(
-        "# Pareto frontiers: {config}, method {method}\n\nTerms divided by the probe's squared geodesic diameter. Written by `tisim pareto`; the points are in `frontier.csv`.\n\n| pair (probe-model) | configured scalar | λ-norm at λ = 1 | area | utopia |\n|---|---:|---:|---:|---:|\n"
+        "# Pareto frontiers: {config}, method {method}\n\nTerms divided by the probe's squared geodesic diameter; the configured scalar is the run's distance of the pair, divided as the method's `normalize` says. Written by `tisim pareto`; the points are in `frontier.csv`.\n\n| pair (probe-model) | configured scalar | λ-norm at λ = 1 | area | utopia |\n|---|---:|---:|---:|---:|\n"
     );
     for (label, morph) in labels.iter().zip(morphs) {
         // Only where λ = 1 was fitted: elsewhere the λ-norm reads points of other λ.

@@ -880,9 +880,10 @@ fn gmds_distance<'py>(
 /// (each a float64 array, one value per λ, the terms divided by `scale`, the probe's squared
 /// diameter), `z` (the deformed probe at each λ, `(len(lambda), n_probe, 3)`), `start`,
 /// `converged`, `outer_iterations`, `probe_triangles` (over z's points), `model_points`,
-/// `model_triangles`, `value` (the configured scalar distance) and `scalarizations` (every
-/// scalarisation of the frontier, the λ-norm at `scalar_lambda` and fixed-intrinsic at
-/// `epsilon`).
+/// `model_triangles`, `value` (the configured scalar distance, divided as `normalize` says:
+/// by default by the probe's and the model's diameters, as a run's distance matrix) and
+/// `scalarizations` (every scalarisation of the frontier above, in the probe's units: the
+/// λ-norm at `scalar_lambda` and fixed-intrinsic at `epsilon`).
 #[pyfunction]
 #[pyo3(signature = (probe, model, session=None, icp=None, gmds=None, **keys))]
 fn joint_frontier<'py>(

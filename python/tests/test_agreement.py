@@ -83,15 +83,21 @@ def test_icp_and_joint_pairs_match_the_run(api_results, shapes):
         rotation = r["rotation"]
         np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-9)
         assert np.linalg.det(rotation) == pytest.approx(1.0)
-        f = tisim.joint_frontier(
-            shapes[i], shapes[j], session=session, icp=METHODS["icp"], **METHODS["joint"]
+        f, back = (
+            tisim.joint_frontier(a, b, session=session, icp=METHODS["icp"], **METHODS["joint"])
+            for a, b in ((shapes[i], shapes[j]), (shapes[j], shapes[i]))
         )
         assert f["value"] == joint[i, j], (i, j)
-        assert f["scalarizations"]["lambda-norm"] == f["value"]
         np.testing.assert_array_equal(f["lambda"], [0.1, 1.0, 10.0])
         assert f["z"].shape == (3, 30, 3)
-        # The λ-norm at λ = 1 is the least d_int + d_ext over the frontier's points.
-        assert f["value"] == pytest.approx(np.min(f["d_int"] + f["d_ext"]), rel=1e-12)
+        # The λ-norm at λ = 1 is the least d_int + d_ext over the frontier's points, in the
+        # probe's units; the distance (normalize = "pair") divides by both diameters instead:
+        # the probe's diameter over the model's (the other direction's scale) times it.
+        lambda_norm = f["scalarizations"]["lambda-norm"]
+        assert lambda_norm == pytest.approx(np.min(f["d_int"] + f["d_ext"]), rel=1e-12)
+        assert f["value"] == pytest.approx(
+            lambda_norm * np.sqrt(f["scale"] / back["scale"]), rel=1e-12
+        )
 
 
 def test_descriptor_distances_match_the_run(api_results, shapes):

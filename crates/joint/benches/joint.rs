@@ -50,8 +50,8 @@ fn main() {
     if std::env::var("JOINT_MISFIT").as_deref() == Ok("point") {
         params.misfit = joint::Misfit::Point;
     }
-    if std::env::var("JOINT_EXTRINSIC").as_deref() == Ok("two-sided") {
-        params.extrinsic = joint::ExtrinsicTerm::TwoSided;
+    if std::env::var("JOINT_EXTRINSIC").as_deref() == Ok("one-sided") {
+        params.extrinsic = joint::ExtrinsicTerm::OneSided;
     }
     if std::env::var("JOINT_CLOSEST").as_deref() == Ok("inverse-distance") {
         params.closest = ClosestPoint::InverseDistance { k: 3 };

@@ -71,6 +71,16 @@ impl Misfit {
 
 /// What d_ext measures: the paper's one-sided sum of eq. 19, or both halves of the Hausdorff
 /// distance d_H(Y, Z) that section 3.3 discretises.
+///
+/// The default is two-sided. A distance between shapes should say how well the probe can
+/// become the model; the one-sided half says only how well it can lie on the model. A probe
+/// that covers part of the model (a thin probe along one limb, or a large probe folded into a
+/// smaller body, whose graph geodesics do not see the fold) fits as well as one that covers
+/// all of it, so a directed number measures containment, and a symmetrisation of two such
+/// numbers picks the direction that is easier to contain. Section 3.3 defines d_ext as the
+/// two-sided d_H; eq. 19 keeps one half of it. The choice was made by this argument and
+/// checked on meshings no default was tuned on (`results/README.md`, "The joint distance
+/// held out").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(
     feature = "serde",
@@ -78,15 +88,14 @@ impl Misfit {
     serde(rename_all = "kebab-case")
 )]
 pub enum ExtrinsicTerm {
-    /// `(1/N) Σ_i d²(z_i, Ŷ)`, from the probe's points to the model's surface (eq. 19; the
-    /// paper's, and the default until issue 46's measurements say otherwise). A probe that
-    /// covers only part of the model (a thin probe along a limb of a larger body) fits as
-    /// well as one that covers all of it.
+    /// `(1/N) Σ_i d²(z_i, Ŷ)`, from the probe's points to the model's surface (eq. 19, the
+    /// paper's). A probe that covers only part of the model (a thin probe along a limb of a
+    /// larger body) fits as well as one that covers all of it.
     OneSided,
     /// The mean of that half and the other: `½ [(1/N) Σ_i d²(z_i, Ŷ) + (1/K) Σ_k d²(y_k, Ẑ)]`,
-    /// adding the squared distance of each of K model points (all, or the first
-    /// `JointParams::coverage_points`) to the deformed probe's triangles, so a fit must also
-    /// cover the model. The mean of the halves (not their sum) keeps d_ext the one-sided
+    /// adding the squared distance of each of the model's first K points
+    /// (`JointParams::coverage_points`, by default as many as the probe's) to the deformed
+    /// probe's triangles, so a fit must also cover the model. The mean of the halves (not their sum) keeps d_ext the one-sided
     /// value where the two halves agree, so a λ weighs the same.
     TwoSided,
 }
@@ -157,7 +166,7 @@ pub(crate) fn linearise(
             let deformed = Model::new(z.to_vec(), probe.triangles().to_vec())?;
             model
                 .surface_points()
-                .take(params.coverage_points.unwrap_or(usize::MAX))
+                .take(params.coverage_points.unwrap_or(z.len()))
                 .map(|&y| deformed.nearest_on_surface(y))
                 .collect()
         }
@@ -545,10 +554,13 @@ mod tests {
     #[test]
     fn the_undeformed_probe_has_no_intrinsic_cost() {
         let probe = grid(4);
-        let params = JointParams::default();
+        let params = JointParams {
+            extrinsic: ExtrinsicTerm::OneSided,
+            ..JointParams::default()
+        };
         let fixed = linearise(&probe, &flat_model(), &params, probe.positions()).unwrap();
         assert_eq!(fixed.terms.intrinsic, 0.0);
-        // Every point is 1 below the model's plane.
+        // Every point is 1 below the model's plane (the one-sided term: the plane is larger).
         assert!((fixed.terms.extrinsic - 1.0).abs() < 1e-12);
     }
 
@@ -568,15 +580,18 @@ mod tests {
     }
 
     /// A 3 × 3 probe lying on the first half of a 5 × 3 model: it fits one-sidedly at no
-    /// misfit; the two-sided term adds the model points it leaves uncovered, the six at x = 3
-    /// and x = 4, at distances 1 and 2 from its edge x = 2: (3·1 + 3·4) / 15 = 1, halved.
+    /// misfit; the two-sided term adds the model points it leaves uncovered. All 15: the six
+    /// at x = 3 and x = 4, at distances 1 and 2 from its edge x = 2, (3·1 + 3·4) / 15 = 1,
+    /// halved. The default, as many as the probe's 9, (0..5, 0) and (0..4, 1): (1 + 4 + 1) / 9,
+    /// halved. The first four, (0..4, 0): only (3, 0) is off the probe, by 1: 1/4, halved.
     #[test]
     fn a_probe_covering_part_of_the_model_pays_only_the_two_sided_term() {
         let probe = grid(3);
         let model = grid_model(5, 3, |_, _| 0.0);
-        let term = |extrinsic| {
+        let term = |extrinsic, coverage_points| {
             let params = JointParams {
                 extrinsic,
+                coverage_points,
                 ..JointParams::default()
             };
             linearise(&probe, &model, &params, probe.positions())
@@ -584,16 +599,11 @@ mod tests {
                 .terms
                 .extrinsic
         };
-        assert_eq!(term(ExtrinsicTerm::OneSided), 0.0);
-        assert!((term(ExtrinsicTerm::TwoSided) - 0.5).abs() < 1e-12);
-        // The first four model points, (0..3, 0): only (3, 0) is off the probe, by 1.
-        let params = JointParams {
-            extrinsic: ExtrinsicTerm::TwoSided,
-            coverage_points: Some(4),
-            ..JointParams::default()
-        };
-        let first = linearise(&probe, &model, &params, probe.positions()).unwrap();
-        assert!((first.terms.extrinsic - 0.125).abs() < 1e-12);
+        assert_eq!(term(ExtrinsicTerm::OneSided, None), 0.0);
+        for (coverage, expected) in [(Some(15), 0.5), (None, 1.0 / 3.0), (Some(4), 0.125)] {
+            let got = term(ExtrinsicTerm::TwoSided, coverage);
+            assert!((got - expected).abs() < 1e-12, "{coverage:?}: {got}");
+        }
     }
 
     #[test]

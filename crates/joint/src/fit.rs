@@ -48,11 +48,13 @@ impl Solver {
 pub struct JointParams {
     /// Which intrinsic term (default the global one of eq. 24).
     pub intrinsic: IntrinsicTerm,
-    /// Which extrinsic term (default the paper's one-sided one of eq. 19).
+    /// Which extrinsic term (default the two-sided one; `ExtrinsicTerm` says why, and
+    /// `ExtrinsicTerm::OneSided` is the paper's eq. 19).
     pub extrinsic: ExtrinsicTerm,
     /// The two-sided term's model points: the first this many of those on its triangles
-    /// (`None`: all). A model in farthest-point order (the runner's) makes a prefix a coarser
-    /// sampling, so the probe's size here measures both halves at one resolution.
+    /// (`None`: as many as the probe has points). A model in farthest-point order (the
+    /// runner's) makes a prefix a coarser sampling, so the default measures both halves at the
+    /// probe's resolution, each half as many closest-point queries.
     pub coverage_points: Option<usize>,
     /// How y* is found (default the exact closest point on the model's triangles).
     pub closest: ClosestPoint,
@@ -82,7 +84,7 @@ impl Default for JointParams {
     fn default() -> Self {
         Self {
             intrinsic: IntrinsicTerm::Global,
-            extrinsic: ExtrinsicTerm::OneSided,
+            extrinsic: ExtrinsicTerm::TwoSided,
             coverage_points: None,
             closest: ClosestPoint::Surface,
             misfit: Misfit::Plane,
@@ -420,7 +422,8 @@ mod tests {
     }
 
     /// A flat probe one unit below a parallel plane: any λ moves it up rigidly, all the way,
-    /// since translation costs no stretch.
+    /// since translation costs no stretch (one-sidedly: the plane is larger than the probe,
+    /// so the two-sided term would also stretch it).
     #[test]
     fn a_rigid_translation_is_found_at_every_lambda() {
         let probe = grid(5);
@@ -429,6 +432,7 @@ mod tests {
             for solver in [Solver::ConjugateGradient, Solver::Lbfgs] {
                 let params = JointParams {
                     solver,
+                    extrinsic: ExtrinsicTerm::OneSided,
                     ..JointParams::default()
                 };
                 let fit = fit(&probe, &model, probe.positions(), lambda, &params).unwrap();

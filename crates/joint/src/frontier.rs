@@ -1,7 +1,7 @@
 //! The Pareto frontier of sections 3.1–3.2: the fit at each λ of a sweep, warm-started from
 //! the previous λ (continuation), from every start; the scalar distances computed from it.
 
-use crate::cost::Terms;
+use crate::cost::{ExtrinsicTerm, Terms};
 use crate::error::JointError;
 use crate::fit::{FitProfile, JointParams, check_start, fit};
 use crate::model::Model;
@@ -96,7 +96,10 @@ pub fn frontier(
 }
 
 /// [`frontier`] with a coarse level: at each λ the coarse probe is fitted first (from its own
-/// previous λ) and its motion carried to the probe, which starts from there.
+/// previous λ) and its motion carried to the probe, which starts from there. The coarse level
+/// only places the probe, and it has no triangles for the two-sided term's model points to be
+/// measured against, so it is fitted by the one-sided term whatever `params.extrinsic` is;
+/// the probe's own fit uses `params` as given.
 pub fn frontier_multiresolution(
     probe: &Probe,
     levels: &Multiresolution,
@@ -125,6 +128,11 @@ fn sweep(
     for start in starts {
         check_start(probe, start)?;
     }
+    let coarse_params = JointParams {
+        extrinsic: ExtrinsicTerm::OneSided,
+        coverage_points: None,
+        ..*params
+    };
     let mut points: Vec<Option<FrontierPoint>> = vec![None; lambdas.len()];
     let mut profile = FitProfile::default();
     let mut outer_iterations = 0;
@@ -133,7 +141,7 @@ fn sweep(
         let mut coarse_z = levels.map(|l| start[..l.coarse().n_points()].to_vec());
         for (k, &lambda) in lambdas.iter().enumerate() {
             if let (Some(levels), Some(before)) = (levels, coarse_z.as_mut()) {
-                let coarse = fit(levels.coarse(), model, before, lambda, params)?;
+                let coarse = fit(levels.coarse(), model, before, lambda, &coarse_params)?;
                 profile = profile.plus(&coarse.profile);
                 outer_iterations += coarse.outer_iterations;
                 z = levels.carry(&z, before, &coarse.z);
@@ -193,6 +201,32 @@ mod tests {
             non_dominated(&points),
             vec![(0.0, 5.0), (1.0, 3.0), (2.0, 1.0)]
         );
+    }
+
+    /// The coarse level has no triangles; with the two-sided term it is fitted one-sidedly,
+    /// and the probe's own two-sided fit still brings a probe half a unit below its model
+    /// onto it.
+    #[test]
+    fn a_two_sided_frontier_runs_with_a_coarse_level() {
+        let probe = crate::probe::tests::grid(4);
+        let (points, triangles) = crate::model::tests::grid_surface(4, 4, |_, _| 0.0);
+        let model = Model::new(points, triangles).unwrap();
+        let levels =
+            Multiresolution::new(&probe, 6, &[[0, 1], [1, 2], [2, 3], [0, 4], [1, 5], [4, 5]])
+                .unwrap();
+        let below: Vec<[f64; 3]> = probe
+            .positions()
+            .iter()
+            .map(|p| [p[0], p[1], p[2] - 0.5])
+            .collect();
+        let params = JointParams {
+            extrinsic: ExtrinsicTerm::TwoSided,
+            ..JointParams::default()
+        };
+        let f = frontier_multiresolution(&probe, &levels, &model, &[below], &[1.0, 10.0], &params)
+            .unwrap();
+        let last = f.points.last().unwrap();
+        assert!(last.terms.extrinsic < 1e-3 * 0.25, "{:?}", last.terms);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 
 mod common;
 
-use joint::{JointParams, default_lambdas, fit, frontier};
+use joint::{ExtrinsicTerm, JointParams, default_lambdas, fit, frontier};
 
 /// The probe's samples are the first of the model's (farthest-point order), so X itself lies
 /// on the model at zero cost. Started from X moved rigidly off it (a few degrees and a few
@@ -66,7 +66,11 @@ fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
 
 /// Along the default sweep (13 values of λ from 10⁻² to 10², from the identity start) the
 /// frontier runs from a nearly rigid probe to one lying on the model, d_int never falling and
-/// d_ext never rising by more than the solver's slack.
+/// d_ext never rising by more than the solver's slack, by either extrinsic term. The
+/// two-sided term has a floor the one-sided has not: the model's points lie on the curved
+/// surface between the coarse probe's vertices, off its flat triangles, so at λ = 100 it
+/// falls to 1–1.5% of its start on these three probes (bound: 3%) where the one-sided falls
+/// below 0.01% (bound: 0.1%). `--nocapture` prints both ends of each frontier.
 #[test]
 fn the_sweep_runs_from_rigid_to_on_the_model_monotonically() {
     let Some(data) = testdata::data_dir("joint TOSCA tests") else {
@@ -77,38 +81,47 @@ fn the_sweep_runs_from_rigid_to_on_the_model_monotonically() {
     for probe_name in ["michael1", "victoria0", "gorilla1"] {
         let probe = common::tosca(&data, probe_name);
         let x = probe.probe.positions().to_vec();
-        let f = frontier(
-            &probe.probe,
-            &model.model,
-            &[x],
-            &default_lambdas(),
-            &JointParams::default(),
-        )
-        .unwrap();
-        let points = f.normalized();
-        let (first, last) = (points[0], points[points.len() - 1]);
-        report.push(format!("{probe_name}: {first:?} -> {last:?}"));
-        assert!(
-            first.0 < 0.1 * last.0,
-            "{probe_name}: at λ = 0.01 the probe stays nearly rigid: {points:?}"
-        );
-        assert!(
-            last.1 < 1e-3 * first.1,
-            "{probe_name}: at λ = 100 it lies on the model: {points:?}"
-        );
-        // Slack: 2% of the term's range over the sweep (fits stop at a tolerance, and paths
-        // and closest points change between λ values).
-        let int_range = last.0 - first.0;
-        let ext_range = first.1 - last.1;
-        for w in points.windows(2) {
+        for (extrinsic, fall) in [
+            (ExtrinsicTerm::OneSided, 1e-3),
+            (ExtrinsicTerm::TwoSided, 3e-2),
+        ] {
+            let params = JointParams {
+                extrinsic,
+                ..JointParams::default()
+            };
+            let f = frontier(
+                &probe.probe,
+                &model.model,
+                std::slice::from_ref(&x),
+                &default_lambdas(),
+                &params,
+            )
+            .unwrap();
+            let points = f.normalized();
+            let (first, last) = (points[0], points[points.len() - 1]);
+            report.push(format!("{probe_name} {extrinsic:?}: {first:?} -> {last:?}"));
             assert!(
-                w[1].0 >= w[0].0 - 0.02 * int_range,
-                "{probe_name}: d_int fell along the sweep: {points:?}"
+                first.0 < 0.1 * last.0,
+                "{probe_name} {extrinsic:?}: at λ = 0.01 the probe stays nearly rigid: {points:?}"
             );
             assert!(
-                w[1].1 <= w[0].1 + 0.02 * ext_range,
-                "{probe_name}: d_ext rose along the sweep: {points:?}"
+                last.1 < fall * first.1,
+                "{probe_name} {extrinsic:?}: at λ = 100 it lies on the model: {points:?}"
             );
+            // Slack: 2% of the term's range over the sweep (fits stop at a tolerance, and
+            // paths and closest points change between λ values).
+            let int_range = last.0 - first.0;
+            let ext_range = first.1 - last.1;
+            for w in points.windows(2) {
+                assert!(
+                    w[1].0 >= w[0].0 - 0.02 * int_range,
+                    "{probe_name} {extrinsic:?}: d_int fell along the sweep: {points:?}"
+                );
+                assert!(
+                    w[1].1 <= w[0].1 + 0.02 * ext_range,
+                    "{probe_name} {extrinsic:?}: d_ext rose along the sweep: {points:?}"
+                );
+            }
         }
     }
     eprintln!("{}", report.join("\n"));

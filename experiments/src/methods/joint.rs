@@ -127,12 +127,13 @@ enum ScalarizationKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum Normalization {
-    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units.
+    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units
+    /// (the paper's: its frontiers are in the probe's units).
     Probe,
     /// The product of the probe's and the model's diameters (each its own probe's geodesic
     /// diameter): the same divisor for d(i, j) and d(j, i), so a symmetrisation compares two
-    /// numbers in one unit. Divided by the probe's alone, the larger shape's direction is
-    /// divided by the larger number, and `min` favours it whatever its fit.
+    /// numbers in one unit (the default). Divided by the probe's alone, the larger shape's
+    /// direction is divided by the larger number, and `min` favours it whatever its fit.
     Pair,
 }
 
@@ -290,11 +291,6 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         safeguard: keys.safeguard.unwrap_or(d.safeguard),
     };
     params.check()?;
-    if n_coarse != 0 && params.extrinsic == joint::ExtrinsicTerm::TwoSided {
-        bail!(
-            "n_coarse = {n_coarse} with extrinsic = \"two-sided\": the coarse level has no triangles for the model's points to be measured against; set n_coarse = 0 or extrinsic = \"one-sided\""
-        );
-    }
     Ok(Joint {
         name: name.to_string(),
         sampling,
@@ -303,10 +299,16 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
         reference: keys.reference.unwrap_or(ReferenceKind::Graph),
         lambdas,
         scalarization,
-        normalize: keys.normalize.unwrap_or(Normalization::Probe),
+        // The pair's diameters: `min` below compares d(i, j) with d(j, i), which it can do
+        // only if both are in one unit. Divided by the probe's diameter alone, the larger
+        // shape's direction is divided by the larger number and wins whatever its fit.
+        normalize: keys.normalize.unwrap_or(Normalization::Pair),
         // The smaller of the two directions: a welded probe cannot open its weld to fit the
         // unwelded model, while the unwelded probe fits the welded model (the glove fits the
         // hand with glued fingers, section 3), so one direction survives topological noise.
+        // That holds when each direction measures how well one shape becomes the other (the
+        // two-sided extrinsic term, `joint::ExtrinsicTerm`) in the pair's unit (above): with
+        // a one-sided term, `min` picks the direction whose probe lies on part of its model.
         symmetrize: keys.symmetrize.unwrap_or(eval::Symmetrization::Min),
         init,
         params,
@@ -558,7 +560,7 @@ impl Frontiers for Joint {
                 let starts = self.starts(probe, model, (i, j), inputs)?;
                 let frontier = self.sweep(probe, model, &starts)?;
                 Ok(Morph {
-                    value: self.scalarization.value(&frontier),
+                    value: Method::distance(self, &JointRecord::of(&frontier, model)),
                     frontier,
                     probe_triangles: probe.probe.triangles().to_vec(),
                     model_points: model.model.points().to_vec(),
@@ -971,9 +973,16 @@ impl Method for Joint {
     ) -> Result<JointRecord> {
         let starts = self.starts(a, b, pair, inputs)?;
         let frontier = self.sweep(a, b, &starts)?;
+        Ok(JointRecord::of(&frontier, b))
+    }
+}
+
+impl JointRecord {
+    /// The record of a frontier whose model is `model`.
+    fn of(frontier: &joint::Frontier, model: &JointShape) -> Self {
         let normalized = frontier.normalized();
-        let model_diameter = b.probe.diameter();
-        Ok(JointRecord {
+        let model_diameter = model.probe.diameter();
+        JointRecord {
             scale: frontier.scale,
             // As `joint::Frontier::scale` is made of the probe's.
             model_scale: if model_diameter > 0.0 {
@@ -994,7 +1003,7 @@ impl Method for Joint {
                     converged: p.converged,
                 })
                 .collect(),
-        })
+        }
     }
 }
 
@@ -1044,7 +1053,12 @@ mod tests {
 
     #[test]
     fn scalarisations_share_records_and_read_them_differently() {
-        let (norm, area) = (joint(""), joint("scalarization = \"area\""));
+        // Divided by the probe's diameter alone: the record's numbers as they are.
+        let probe = "normalize = \"probe\"\n";
+        let (norm, area) = (
+            joint(probe),
+            joint(&format!("{probe}scalarization = \"area\"")),
+        );
         assert_eq!(Method::compare_key(&norm), Method::compare_key(&area));
         assert_ne!(
             Method::compare_key(&norm),
@@ -1055,15 +1069,16 @@ mod tests {
         // equal point 1.
         assert_eq!(norm.distance(&r), 2.0);
         assert_eq!(area.distance(&r), 2.0);
-        let equal = joint("scalarization = \"equal\"");
+        let equal = joint(&format!("{probe}scalarization = \"equal\""));
         assert_eq!(equal.distance(&r), 1.0);
     }
 
-    /// The pair normalisation divides by the probe's and the model's diameters, so d(i, j)
-    /// and d(j, i) share a divisor; it reads the same records as the probe's.
+    /// The pair normalisation (the default) divides by the probe's and the model's
+    /// diameters, so d(i, j) and d(j, i) share a divisor; it reads the same records as the
+    /// probe's.
     #[test]
     fn the_pair_normalisation_rescales_by_the_diameters_ratio() {
-        let (probe, pair) = (joint(""), joint("normalize = \"pair\""));
+        let (probe, pair) = (joint("normalize = \"probe\""), joint(""));
         assert_eq!(Method::compare_key(&probe), Method::compare_key(&pair));
         let r = record();
         // Diameters sqrt(2.5) and sqrt(10): a factor of 1/2.
@@ -1086,13 +1101,8 @@ mod tests {
         assert!(error("n_coarse = 20").contains("n_coarse"));
         assert!(error("solver = \"newton\"").contains("solver"));
         assert!(error("extrinsic = \"both\"").contains("extrinsic"));
-        assert!(error("coverage_points = 5").contains("two-sided"));
+        assert!(error("extrinsic = \"one-sided\"\ncoverage_points = 5").contains("two-sided"));
         let many = error("extrinsic = \"two-sided\"\ncoverage_points = 51");
         assert!(many.contains("coverage_points = 51"), "{many}");
-        let coarse = error("n_coarse = 5\nextrinsic = \"two-sided\"");
-        assert!(
-            coarse.contains("n_coarse = 5") && coarse.contains("two-sided"),
-            "{coarse}"
-        );
     }
 }
