@@ -95,8 +95,9 @@ pub enum ExtrinsicTerm {
     /// The mean of that half and the other: `½ [(1/N) Σ_i d²(z_i, Ŷ) + (1/K) Σ_k d²(y_k, Ẑ)]`,
     /// adding the squared distance of each of the model's first K points
     /// (`JointParams::coverage_points`, by default as many as the probe's) to the deformed
-    /// probe's triangles, so a fit must also cover the model. The mean of the halves (not their sum) keeps d_ext the one-sided
-    /// value where the two halves agree, so a λ weighs the same.
+    /// probe's triangles, so a fit must also cover the model. The mean of the halves (not
+    /// their sum) keeps d_ext the one-sided value where the two halves agree, so a λ weighs
+    /// the same.
     TwoSided,
 }
 

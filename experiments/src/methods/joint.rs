@@ -127,8 +127,8 @@ enum ScalarizationKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum Normalization {
-    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units
-    /// (the paper's: its frontiers are in the probe's units).
+    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units,
+    /// as frontiers are reported.
     Probe,
     /// The product of the probe's and the model's diameters (each its own probe's geodesic
     /// diameter): the same divisor for d(i, j) and d(j, i), so a symmetrisation compares two
@@ -462,6 +462,34 @@ impl JointRecord {
             .iter()
             .map(|p| (p.intrinsic, p.extrinsic))
             .collect()
+    }
+
+    /// The record of a frontier whose model is `model`.
+    fn of(frontier: &joint::Frontier, model: &JointShape) -> Self {
+        let normalized = frontier.normalized();
+        let model_diameter = model.probe.diameter();
+        JointRecord {
+            scale: frontier.scale,
+            // As `joint::Frontier::scale` is made of the probe's.
+            model_scale: if model_diameter > 0.0 {
+                model_diameter * model_diameter
+            } else {
+                1.0
+            },
+            points: frontier
+                .points
+                .iter()
+                .zip(normalized)
+                .map(|(p, (intrinsic, extrinsic))| JointPoint {
+                    lambda: p.lambda,
+                    intrinsic,
+                    extrinsic,
+                    start: p.start,
+                    outer_iterations: p.outer_iterations,
+                    converged: p.converged,
+                })
+                .collect(),
+        }
     }
 
     /// `(d_int, d_ext)` of every λ divided as `normalize` says.
@@ -974,36 +1002,6 @@ impl Method for Joint {
         let starts = self.starts(a, b, pair, inputs)?;
         let frontier = self.sweep(a, b, &starts)?;
         Ok(JointRecord::of(&frontier, b))
-    }
-}
-
-impl JointRecord {
-    /// The record of a frontier whose model is `model`.
-    fn of(frontier: &joint::Frontier, model: &JointShape) -> Self {
-        let normalized = frontier.normalized();
-        let model_diameter = model.probe.diameter();
-        JointRecord {
-            scale: frontier.scale,
-            // As `joint::Frontier::scale` is made of the probe's.
-            model_scale: if model_diameter > 0.0 {
-                model_diameter * model_diameter
-            } else {
-                1.0
-            },
-            points: frontier
-                .points
-                .iter()
-                .zip(normalized)
-                .map(|(p, (intrinsic, extrinsic))| JointPoint {
-                    lambda: p.lambda,
-                    intrinsic,
-                    extrinsic,
-                    start: p.start,
-                    outer_iterations: p.outer_iterations,
-                    converged: p.converged,
-                })
-                .collect(),
-        }
     }
 }
 
