@@ -27,6 +27,13 @@ def read_matrix(path):
     return rows[0][1:], [[float(x) for x in r[1:]] for r in rows[1:]]
 
 
+def read_table(path):
+    try:
+        return list(csv.DictReader(open(path)))
+    except FileNotFoundError:
+        sys.exit(f"{path}: no such file; name a results folder that a run wrote")
+
+
 def rate(names, d, shapes, unwelded):
     keep = [i for i, n in enumerate(names) if not (unwelded and shapes[n]["welded"] == "true")]
     cls = {i: shapes[names[i]]["class"] for i in keep}
@@ -35,8 +42,11 @@ def rate(names, d, shapes, unwelded):
 
 
 def ratio(folder, a, b):
-    _, da = read_matrix(f"{folder}/distances/{a}.directed.csv")
-    _, db = read_matrix(f"{folder}/distances/{b}.directed.csv")
+    try:
+        _, da = read_matrix(f"{folder}/distances/{a}.directed.csv")
+        _, db = read_matrix(f"{folder}/distances/{b}.directed.csv")
+    except FileNotFoundError as e:
+        sys.exit(f"{e.filename}: no such matrix (only ICP and joint methods write a directed one)")
     n = len(da)
     r = [da[i][j] / db[i][j] for i in range(n) for j in range(n) if i != j]
     q = statistics.quantiles(r, n=4)
@@ -46,18 +56,24 @@ def ratio(folder, a, b):
 
 
 def main(argv):
+    if not argv or "-h" in argv or "--help" in argv:
+        sys.exit(__doc__)
     if "--ratio" in argv:
         at = argv.index("--ratio")
-        ratio(argv[0], argv[at + 1], argv[at + 2])
+        if at != 1 or len(argv) != 4:
+            sys.exit("candidates.py FOLDER --ratio A B: one folder and two methods")
+        ratio(argv[0], argv[2], argv[3])
         return
     methods = None
     if "--methods" in argv:
         at = argv.index("--methods")
+        if at + 1 >= len(argv):
+            sys.exit("--methods A,B,...: name the methods")
         methods = argv[at + 1].split(",")
         del argv[at:at + 2]
     for folder in argv:
-        summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
-        shapes = {r["name"]: r for r in csv.DictReader(open(f"{folder}/shapes.csv"))}
+        summary = [r["method"] for r in read_table(f"{folder}/summary.csv")]
+        shapes = {r["name"]: r for r in read_table(f"{folder}/shapes.csv")}
         n_welded = sum(1 for s in shapes.values() if s["welded"] == "true")
         print(f"\n{folder.rstrip('/').split('/')[-1]} ({len(shapes)} shapes, {n_welded} welded)\n")
         print("| method | own matrix | min | mean | max |")
