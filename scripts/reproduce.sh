@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Reproduces every result committed under results/ (see results/README.md): the paper's three
-# experiments at unit area and in TOSCA units, the generated world of the default config, and
-# the joint distance's check on meshings of the project's own (issue 46).
+# experiments at unit area and in TOSCA units, and the generated world of the default config.
 # With a warm cache (results/cache/) it finishes in seconds and leaves the committed files
 # unchanged apart from timings and the git revision in manifests; from a cold cache it takes
 # hours on 2 cores (results/README.md lists the time of each run).
@@ -41,10 +40,3 @@ for scale in area units; do
   tisim pareto "configs/paper-pareto-$scale.toml" --pairs michael1:michael0,victoria0:michael0,gorilla1:michael0
   tisim pareto "configs/paper-pareto-$scale.toml" --label poses --no-morphs --pairs "$POSES"
 done
-
-# Issue 46's own meshings: five TOSCA classes decimated to 2,500, 5,000 and 10,000 vertices,
-# with welds, to check the joint distance's defaults on meshings they were not chosen on
-# (about an hour each cold).
-tisim run configs/remeshed-2500-area.toml
-tisim run configs/remeshed-5000-units.toml
-tisim run configs/remeshed-10000-area.toml
