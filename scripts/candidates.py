@@ -6,6 +6,7 @@ under every symmetrisation of its two directions (standard library only).
     python3 scripts/candidates.py results/paper-recognition-area results/remeshed-5000-units ...
         [--methods gh,icp,joint,joint-two-sided]
     python3 scripts/candidates.py FOLDER --ratio A B
+    python3 scripts/candidates.py --criteria FOLDER ... [--methods joint,gh,icp]
 
 
 Prints one markdown table a folder: a row per method (and per symmetrisation where the folder
@@ -13,6 +14,9 @@ has the method's directed matrix), "with welds / without". The EER is the eval c
 (scripts/eer.py); a method's own row reads its symmetric matrix, so it equals summary.csv.
 --ratio A B compares two methods' directed matrices pair by pair (two starts of one cost, say):
 the share of ordered pairs where A's distance is above B's, and the quartiles of A / B.
+--criteria checks issue 46's criteria in each folder, for the methods named by --methods
+(default joint, gh, icp: the joint distance, GMDS, ICP): the joint distance's EER with welds
+below both others', and without welds at most GMDS's plus one point.
 """
 import statistics
 import csv, sys
@@ -55,9 +59,42 @@ def ratio(folder, a, b):
           + ", ".join(f"{x:.2f}" for x in q))
 
 
+def criteria(folders, methods):
+    joint, gmds, icp = methods
+    met = True
+    for folder in folders:
+        shapes = {r["name"]: r for r in read_table(f"{folder}/shapes.csv")}
+        rates = {}
+        for method in (joint, gmds, icp):
+            try:
+                names, d = read_matrix(f"{folder}/distances/{method}.csv")
+            except FileNotFoundError:
+                sys.exit(f"{folder}: no matrix for {method} (distances/{method}.csv)")
+            rates[method] = [rate(names, d, shapes, u) for u in (False, True)]
+        (j, j_unwelded), (g, g_unwelded), (i, _) = (rates[m] for m in (joint, gmds, icp))
+        below = j < g and j < i
+        close = j_unwelded <= g_unwelded + 1
+        met &= below and close
+        print(f"{folder}: {joint} {j:.2f} against {gmds} {g:.2f} and {icp} {i:.2f} with welds "
+              f"({'below both' if below else 'NOT below both'}); without welds {j_unwelded:.2f} "
+              f"against {gmds} {g_unwelded:.2f} + 1 ({'met' if close else 'NOT met'})")
+    print("every criterion met" if met else "some criterion not met")
+
+
 def main(argv):
     if not argv or "-h" in argv or "--help" in argv:
         sys.exit(__doc__)
+    if "--criteria" in argv:
+        argv = [a for a in argv if a != "--criteria"]
+        methods = ["joint", "gh", "icp"]
+        if "--methods" in argv:
+            at = argv.index("--methods")
+            methods = argv[at + 1].split(",") if at + 1 < len(argv) else []
+            del argv[at:at + 2]
+        if len(methods) != 3:
+            sys.exit("--criteria --methods JOINT,GMDS,ICP: three methods")
+        criteria(argv, methods)
+        return
     if "--ratio" in argv:
         at = argv.index("--ratio")
         if at != 1 or len(argv) != 4:
