@@ -9,6 +9,8 @@
 //! them); `JOINT_MISFIT=point` the paper's misfit of eq. 29; `JOINT_CLOSEST=inverse-distance` takes the paper's closest-point rule;
 //! `JOINT_MAX_INNER`, `JOINT_MAX_OUTER` and `JOINT_TOLERANCE` set those parameters;
 //! `JOINT_COARSE=25` fits a coarse level of that many points first at each λ;
+//! `JOINT_EXTRINSIC=one-sided` the paper's eq. 19 (the default is two-sided), and
+//! `JOINT_COVERAGE_POINTS=N` the two-sided term's model points;
 //! `JOINT_BENCH_PAIRS=3` runs the first pairs only.
 #![allow(clippy::print_stdout, missing_docs)]
 
