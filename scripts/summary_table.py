@@ -32,7 +32,7 @@ def cell(row, metric):
         return "—"
     if metric == "eer":
         return f"{row['eer_percent']} / {row['eer_unwelded_percent']}"
-    return f"{float(row[COLUMNS[metric]]):.3f}"
+    return row[COLUMNS[metric]]  # as summary.csv writes it: rounding again could differ
 
 
 def main():
