@@ -95,6 +95,31 @@ pub struct EdgeCounts {
     pub n_misoriented: usize,
 }
 
+impl EdgeCounts {
+    /// The counts of any triangles (vertex indices, oriented by their order).
+    pub fn of(triangles: &[[u32; 3]]) -> EdgeCounts {
+        // Each triangle edge as [min, max] with whether the triangle runs along it upwards.
+        let mut edges = Vec::with_capacity(3 * triangles.len());
+        for &[a, b, c] in triangles {
+            for (u, v) in [(a, b), (b, c), (c, a)] {
+                edges.push(([u.min(v), u.max(v)], u < v));
+            }
+        }
+        edges.sort_unstable();
+        let mut counts = EdgeCounts::default();
+        for run in edges.chunk_by(|a, b| a.0 == b.0) {
+            counts.n_edges += 1;
+            match run {
+                [_] => counts.n_boundary += 1,
+                [first, second] if first.1 == second.1 => counts.n_misoriented += 1,
+                [_, _] => {}
+                _ => counts.n_nonmanifold += 1,
+            }
+        }
+        counts
+    }
+}
+
 /// How to normalise a mesh's scale. Positions are scaled about the origin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ScaleNormalization {
@@ -251,25 +276,7 @@ impl Mesh {
 
     /// Counts of edges, boundary edges, non-manifold edges and misoriented edges.
     pub fn edge_counts(&self) -> EdgeCounts {
-        // Each triangle edge as [min, max] with whether the triangle runs along it upwards.
-        let mut edges = Vec::with_capacity(3 * self.n_triangles());
-        for &[a, b, c] in &self.triangles {
-            for (u, v) in [(a, b), (b, c), (c, a)] {
-                edges.push(([u.min(v), u.max(v)], u < v));
-            }
-        }
-        edges.sort_unstable();
-        let mut counts = EdgeCounts::default();
-        for run in edges.chunk_by(|a, b| a.0 == b.0) {
-            counts.n_edges += 1;
-            match run {
-                [_] => counts.n_boundary += 1,
-                [first, second] if first.1 == second.1 => counts.n_misoriented += 1,
-                [_, _] => {}
-                _ => counts.n_nonmanifold += 1,
-            }
-        }
-        counts
+        EdgeCounts::of(&self.triangles)
     }
 
     /// The volume the triangles enclose, (1/6) Σ a · (b × c) over the triangles (a, b, c):
