@@ -37,16 +37,17 @@ def vertex_normals(points, triangles):
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
 
 
-def flipped_share(z, probe_triangles, model_points, model_triangles):
-    """The share of the deformed probe's area facing against the model, the smaller of the
-    two orientations' (see the module's text)."""
-    t = np.asarray(probe_triangles)
+def flipped_share(frontier, k):
+    """The share of the area of a frontier's deformed probe k facing against the model, the
+    smaller of the two orientations' (see the module's text)."""
+    z, t = frontier["z"][k], np.asarray(frontier["probe_triangles"])
+    model_points = frontier["model_points"]
     n = np.cross(z[t[:, 1]] - z[t[:, 0]], z[t[:, 2]] - z[t[:, 0]])
     area = np.linalg.norm(n, axis=1)
     centroids = z[t].mean(axis=1)
     nearest = np.argmin(((centroids[:, None, :] - model_points[None]) ** 2).sum(-1), axis=1)
-    along = np.einsum("ij,ij->i", n, vertex_normals(model_points, model_triangles)[nearest])
-    facing = area[along > 0].sum() / area.sum()
+    normals = vertex_normals(model_points, frontier["model_triangles"])
+    facing = area[np.einsum("ij,ij->i", n, normals[nearest]) > 0].sum() / area.sum()
     return min(facing, 1 - facing)
 
 
@@ -83,19 +84,9 @@ def main():
             print(
                 f"{probe.name} -> {model.name}: distance {f['value']:.3e}; λ-norm at λ = 1"
                 f" reached at λ = {f['lambda'][k]:.3g}: d_int {f['d_int'][k]:.2e},"
-                f" d_ext {f['d_ext'][k]:.2e}, flipped {flipped(f, k):.2f}",
+                f" d_ext {f['d_ext'][k]:.2e}, flipped {flipped_share(f, k):.2f}",
                 flush=True,
             )
-
-
-def flipped(frontier, k):
-    """flipped_share of a frontier's point k."""
-    return flipped_share(
-        frontier["z"][k],
-        frontier["probe_triangles"],
-        frontier["model_points"],
-        frontier["model_triangles"],
-    )
 
 
 if __name__ == "__main__":
