@@ -84,13 +84,16 @@ def criteria(folders, methods):
 def main(argv):
     if not argv or "-h" in argv or "--help" in argv:
         sys.exit(__doc__)
+    methods = None
+    if "--methods" in argv:
+        at = argv.index("--methods")
+        if at + 1 >= len(argv):
+            sys.exit("--methods A,B,...: name the methods")
+        methods = argv[at + 1].split(",")
+        del argv[at:at + 2]
     if "--criteria" in argv:
         argv = [a for a in argv if a != "--criteria"]
-        methods = ["joint", "gh", "icp"]
-        if "--methods" in argv:
-            at = argv.index("--methods")
-            methods = argv[at + 1].split(",") if at + 1 < len(argv) else []
-            del argv[at:at + 2]
+        methods = methods or ["joint", "gh", "icp"]
         if len(methods) != 3:
             sys.exit("--criteria --methods JOINT,GMDS,ICP: three methods")
         criteria(argv, methods)
@@ -101,13 +104,6 @@ def main(argv):
             sys.exit("candidates.py FOLDER --ratio A B: one folder and two methods")
         ratio(argv[0], argv[2], argv[3])
         return
-    methods = None
-    if "--methods" in argv:
-        at = argv.index("--methods")
-        if at + 1 >= len(argv):
-            sys.exit("--methods A,B,...: name the methods")
-        methods = argv[at + 1].split(",")
-        del argv[at:at + 2]
     for folder in argv:
         summary = [r["method"] for r in read_table(f"{folder}/summary.csv")]
         shapes = {r["name"]: r for r in read_table(f"{folder}/shapes.csv")}
