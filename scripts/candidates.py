@@ -13,7 +13,8 @@ Prints one markdown table a folder: a row per method (and per symmetrisation whe
 has the method's directed matrix), "with welds / without". The EER is the eval crate's
 (scripts/eer.py); a method's own row reads its symmetric matrix, so it equals summary.csv.
 --ratio A B compares two methods' directed matrices pair by pair (two starts of one cost, say):
-the share of ordered pairs where A's distance is above B's, and the quartiles of A / B.
+the share of ordered pairs where A's distance is above B's, and the quartiles of A / B, over
+all pairs and apart within and between classes, with and without a welded shape.
 --criteria checks issue 46's criteria in each folder, for the methods named by --methods
 (default joint, gh, icp: the joint distance, GMDS, ICP): the joint distance's EER with welds
 below both others', and without welds at most GMDS's plus one point.
@@ -47,16 +48,33 @@ def rate(names, d, shapes, unwelded):
 
 def ratio(folder, a, b):
     try:
-        _, da = read_matrix(f"{folder}/distances/{a}.directed.csv")
+        names, da = read_matrix(f"{folder}/distances/{a}.directed.csv")
         _, db = read_matrix(f"{folder}/distances/{b}.directed.csv")
     except FileNotFoundError as e:
         sys.exit(f"{e.filename}: no such matrix (only ICP and joint methods write a directed one)")
+    shapes = {r["name"]: r for r in read_table(f"{folder}/shapes.csv")}
+    cls = [shapes[n]["class"] for n in names]
+    welded = [shapes[n]["welded"] == "true" for n in names]
     n = len(da)
-    r = [da[i][j] / db[i][j] for i in range(n) for j in range(n) if i != j]
-    q = statistics.quantiles(r, n=4)
-    above = 100 * sum(x > 1 for x in r) / len(r)
-    print(f"{a} / {b} over {len(r)} ordered pairs: above 1 in {above:.0f}%, quartiles "
-          + ", ".join(f"{x:.2f}" for x in q))
+    pairs = [(i, j) for i in range(n) for j in range(n) if i != j]
+    groups = [
+        ("all", lambda i, j: True),
+        ("within a class, neither welded", lambda i, j: cls[i] == cls[j] and not (welded[i] or welded[j])),
+        ("within a class, one welded or both", lambda i, j: cls[i] == cls[j] and (welded[i] or welded[j])),
+        ("between classes, neither welded", lambda i, j: cls[i] != cls[j] and not (welded[i] or welded[j])),
+        ("between classes, one welded or both", lambda i, j: cls[i] != cls[j] and (welded[i] or welded[j])),
+    ]
+    print(f"{a} / {b}, ordered pairs (probe, model):\n")
+    print("| pairs | count | above 1 | quartiles of the ratio |")
+    print("|---|---:|---:|---|")
+    for label, member in groups:
+        r = [da[i][j] / db[i][j] for i, j in pairs if member(i, j)]
+        if len(r) < 2:
+            print(f"| {label} | {len(r)} | | |")
+            continue
+        q = statistics.quantiles(r, n=4)
+        above = 100 * sum(x > 1 for x in r) / len(r)
+        print(f"| {label} | {len(r)} | {above:.0f}% | " + ", ".join(f"{x:.2f}" for x in q) + " |")
 
 
 def criteria(folders, methods):
