@@ -57,18 +57,20 @@ def ratio(folder, a, b):
     welded = [shapes[n]["welded"] == "true" for n in names]
     n = len(da)
     pairs = [(i, j) for i in range(n) for j in range(n) if i != j]
+    # (same class, a welded shape) of each group; None: every pair.
     groups = [
-        ("all", lambda i, j: True),
-        ("within a class, neither welded", lambda i, j: cls[i] == cls[j] and not (welded[i] or welded[j])),
-        ("within a class, one welded or both", lambda i, j: cls[i] == cls[j] and (welded[i] or welded[j])),
-        ("between classes, neither welded", lambda i, j: cls[i] != cls[j] and not (welded[i] or welded[j])),
-        ("between classes, one welded or both", lambda i, j: cls[i] != cls[j] and (welded[i] or welded[j])),
+        ("all", None),
+        ("within a class, neither welded", (True, False)),
+        ("within a class, one welded or both", (True, True)),
+        ("between classes, neither welded", (False, False)),
+        ("between classes, one welded or both", (False, True)),
     ]
     print(f"{a} / {b}, ordered pairs (probe, model):\n")
     print("| pairs | count | above 1 | quartiles of the ratio |")
     print("|---|---:|---:|---|")
-    for label, member in groups:
-        r = [da[i][j] / db[i][j] for i, j in pairs if member(i, j)]
+    for label, kind in groups:
+        r = [da[i][j] / db[i][j] for i, j in pairs
+             if kind in (None, (cls[i] == cls[j], welded[i] or welded[j]))]
         if len(r) < 2:
             print(f"| {label} | {len(r)} | | |")
             continue
