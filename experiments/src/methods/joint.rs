@@ -143,6 +143,7 @@ pub(crate) enum Normalization {
 enum ClosestKind {
     Surface,
     InverseDistance,
+    Facing,
 }
 
 /// The λ of the default `lambda-norm`: both terms are mean squared lengths, so λ = 1 weighs a
@@ -282,6 +283,7 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
             ClosestKind::InverseDistance => joint::ClosestPoint::InverseDistance {
                 k: keys.closest_k.unwrap_or(CLOSEST_K),
             },
+            ClosestKind::Facing => joint::ClosestPoint::Facing,
         },
         misfit: keys.misfit.unwrap_or(d.misfit),
         solver: keys.solver.unwrap_or(d.solver),
@@ -754,6 +756,7 @@ impl Method for Joint {
         let (closest, closest_k) = match p.closest {
             joint::ClosestPoint::Surface => (ClosestKind::Surface, None),
             joint::ClosestPoint::InverseDistance { k } => (ClosestKind::InverseDistance, Some(k)),
+            joint::ClosestPoint::Facing => (ClosestKind::Facing, None),
         };
         let sampling = Sampling::SampleMesh(self.sampling).keys();
         entry_table(
