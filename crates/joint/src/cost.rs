@@ -157,7 +157,11 @@ pub(crate) fn linearise(
     let paths_time = started.elapsed();
     let started = Instant::now();
     let facing = params.closest == ClosestPoint::Facing;
-    let sign = if facing { orientation(probe, model, z) } else { 0.0 };
+    let sign = if facing {
+        orientation(probe, model, z)
+    } else {
+        0.0
+    };
     let probe_normals = if facing {
         vertex_normals(z, probe.triangles())
     } else {
@@ -543,6 +547,60 @@ mod tests {
         }
     }
 
+    /// A probe folded over onto a slab (two planes 2 apart, facing away from each other):
+    /// unsigned, the fold lies on the top and costs nothing; facing, the folded-back part faces
+    /// down, so it is measured to the bottom plane, 2 away.
+    #[test]
+    fn a_fold_pays_only_when_closest_points_face_the_probe() {
+        let slab = Model::new(
+            vec![
+                [-10.0, -10.0, 1.0],
+                [10.0, -10.0, 1.0],
+                [10.0, 10.0, 1.0],
+                [-10.0, 10.0, 1.0],
+                [-10.0, -10.0, -1.0],
+                [10.0, -10.0, -1.0],
+                [10.0, 10.0, -1.0],
+                [-10.0, 10.0, -1.0],
+            ],
+            vec![[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6]],
+        )
+        .expect("sound");
+        let probe = grid(5);
+        let lying: Vec<[f64; 3]> = probe
+            .positions()
+            .iter()
+            .map(|p| [p[0], p[1], 1.0])
+            .collect();
+        // Folded along x = 2: the columns x = 3, 4 land on x = 1, 0, upside down.
+        let folded: Vec<[f64; 3]> = lying
+            .iter()
+            .map(|p| [p[0].min(4.0 - p[0]), p[1], 1.0])
+            .collect();
+        let misfit = |rule, z: &[[f64; 3]]| {
+            let params = params(
+                IntrinsicTerm::Global,
+                ExtrinsicTerm::OneSided,
+                rule,
+                Misfit::Point,
+            );
+            linearise(&probe, &slab, &params, z)
+                .unwrap()
+                .terms
+                .extrinsic
+        };
+        assert_eq!(misfit(ClosestPoint::Surface, &lying), 0.0);
+        assert_eq!(misfit(ClosestPoint::Facing, &lying), 0.0);
+        assert_eq!(misfit(ClosestPoint::Surface, &folded), 0.0);
+        // The 10 points of the folded-back columns at squared distance 4, of 25 (the fold's
+        // own column, whose normals cancel, may go either way).
+        let facing = misfit(ClosestPoint::Facing, &folded);
+        assert!((1.6..=2.4 + 1e-12).contains(&facing), "{facing}");
+        // The whole probe upside down is a mirror, not a fold: the start's sign takes it.
+        let flipped: Vec<[f64; 3]> = lying.iter().map(|p| [4.0 - p[0], p[1], 1.0]).collect();
+        assert_eq!(misfit(ClosestPoint::Facing, &flipped), 0.0);
+    }
+
     /// The gradient of eqs. 25–29 (and of the two-sided term's other half) against central
     /// differences of σ, with 𝓘, Y* and the model points' places on the probe fixed at a
     /// randomly deformed grid over a bumpy model.
@@ -570,6 +628,7 @@ mod tests {
                         (ClosestPoint::Surface, Misfit::Point),
                         (ClosestPoint::Surface, Misfit::Plane),
                         (ClosestPoint::InverseDistance { k: 3 }, Misfit::Point),
+                        (ClosestPoint::Facing, Misfit::Plane),
                     ] {
                         let params = params(term, extrinsic, rule, misfit);
                         let fixed = linearise(&probe, &model, &params, &z).unwrap();

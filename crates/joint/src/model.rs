@@ -223,7 +223,9 @@ impl Model {
 
     /// The normals of [`Self::surface_points`], in their order.
     pub(crate) fn surface_normals(&self) -> impl Iterator<Item = &[f64; 3]> {
-        self.surface.iter().map(|&v| &self.point_normals[v as usize])
+        self.surface
+            .iter()
+            .map(|&v| &self.point_normals[v as usize])
     }
 
     /// The normal of the model vertex nearest to `z`: which way the model faces there.
@@ -258,7 +260,11 @@ impl Model {
                 .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
             let triangles = candidates
                 .iter()
-                .flat_map(|c| self.small_groups[c.item as usize].iter().map(|&t| t as usize))
+                .flat_map(|c| {
+                    self.small_groups[c.item as usize]
+                        .iter()
+                        .map(|&t| t as usize)
+                })
                 .chain(self.large.iter().map(|&t| t as usize));
             for t in triangles.filter(|&t| accept(t)) {
                 let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
@@ -568,7 +574,10 @@ pub(crate) mod tests {
         let above = [0.0, 0.0, 1.1];
         let down = model.nearest_facing(above, [0.0, 0.0, -1.0]).point;
         let equator = (1.0f64 + 1.1 * 1.1).sqrt();
-        assert!((vec3::distance(above, down) - equator).abs() < 0.05, "{down:?}");
+        assert!(
+            (vec3::distance(above, down) - equator).abs() < 0.05,
+            "{down:?}"
+        );
         let up = model.nearest_facing(above, [0.0, 0.0, 1.0]).point;
         assert!(vec3::distance(above, up) < 0.11, "{up:?}");
     }
