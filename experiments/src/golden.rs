@@ -30,6 +30,7 @@ const GOLDEN: &[(&str, &str, &str)] = &[
     ("gmds-sample-mesh", "e8e3e30cb387517a", "de9d40ef6e16e20b"),
     ("joint", "9bd8d7ccea465b98", "4f067c86f6fad165"),
     ("joint-one-sided", "1f8956df98bb0234", "26af4644ea3f3416"),
+    ("joint-facing", "129dc3addbf9406b", "f17fa4892d113c04"),
 ];
 
 /// Where each method kind's key version is.
