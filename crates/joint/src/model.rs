@@ -9,7 +9,7 @@ use crate::error::JointError;
 /// How y*_i, the model point that z_i is pulled towards, is found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ClosestPoint {
-    /// The exact closest point on the model's triangles (default): d(z_i, Ŷ) of eq. 19 is the
+    /// The exact closest point on the model's triangles: d(z_i, Ŷ) of eq. 19 is the
     /// distance to the discretised surface, which this is.
     Surface,
     /// The paper's rule (section 4.2): the average of the `k` nearest model points weighted in
@@ -20,7 +20,7 @@ pub enum ClosestPoint {
         k: usize,
     },
     /// The exact closest point among the model's triangles that face the way the deformed
-    /// probe faces at z_i (their normals less than 90° apart, once the start's orientation is
+    /// probe faces at z_i (default) (their normals less than 90° apart, once the start's orientation is
     /// known): a probe folded over to lie on the model is pulled to the side of the model it
     /// faces, so a fold pays a misfit. Where no triangle faces that way, `Surface`'s point.
     Facing,

@@ -68,7 +68,8 @@ struct Keys {
     /// Starts: `"identity"` or names of ICP and GMDS methods of this config.
     #[serde(skip_serializing_if = "Option::is_none")]
     init: Option<Vec<String>>,
-    /// y*: `"surface"` (exact closest point) or `"inverse-distance"` (the paper's rule).
+    /// y*: `"facing"` (the exact closest point among the triangles facing the way the probe
+    /// does), `"surface"` (the exact closest point) or `"inverse-distance"` (the paper's rule).
     #[serde(skip_serializing_if = "Option::is_none")]
     closest: Option<ClosestKind>,
     /// d_ext: `"one-sided"` (probe to model, eq. 19) or `"two-sided"` (and model to probe).
@@ -249,7 +250,7 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
     if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
         bail!("init names \"{}\" twice", w[0]);
     }
-    let closest_kind = keys.closest.unwrap_or(ClosestKind::Surface);
+    let closest_kind = keys.closest.unwrap_or(ClosestKind::Facing);
     if keys.closest_k.is_some() && closest_kind != ClosestKind::InverseDistance {
         bail!("closest_k applies only with closest = \"inverse-distance\"");
     }
