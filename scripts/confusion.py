@@ -24,23 +24,33 @@ from collections import Counter
 from eer import eer
 
 argv = sys.argv[1:]
+if not argv or "-h" in argv or "--help" in argv:
+    sys.exit(__doc__)
 unwelded = "--unwelded" in argv
 k_scale = None
 RULES = {"min": min, "max": max, "mean": lambda a, b: (a + b) / 2}
 rule = None
 if "--symmetrize" in argv:
     at = argv.index("--symmetrize")
-    rule = argv[at + 1]
+    rule = argv[at + 1] if at + 1 < len(argv) else ""
     if rule not in RULES:
         sys.exit(f"--symmetrize {rule}: not one of {', '.join(RULES)}")
     del argv[at:at + 2]
 if "--local-scaling" in argv:
     at = argv.index("--local-scaling")
-    k_scale = int(argv[at + 1])
+    try:
+        k_scale = int(argv[at + 1])
+    except (IndexError, ValueError):
+        sys.exit("--local-scaling K: K is a whole number of neighbours")
     del argv[at:at + 2]
 args = [a for a in argv if not a.startswith("--")]
+if not args:
+    sys.exit("confusion.py: name a results folder (--help for usage)")
 folder, methods = args[0], args[1:]
-summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
+try:
+    summary = [r["method"] for r in csv.DictReader(open(f"{folder}/summary.csv"))]
+except FileNotFoundError:
+    sys.exit(f"{folder}/summary.csv: no such file; name a results folder that a run wrote")
 methods = methods or summary
 shapes = {r["name"]: r for r in csv.DictReader(open(f"{folder}/shapes.csv"))}
 

@@ -3,14 +3,16 @@
 measured side by side in one process through the Python package on one thread: issue 45's
 table, every row from one run.
 
-    python scripts/cost_table.py [--repeats 3] [--baseline PYTHON]
+    python scripts/cost_table.py [--repeats 3] [--baseline PYTHON] [--extrinsic one-sided]
 
 Rows (the paper's sampling, 100 probe points into 1000, unit area, TOSCA cat0-cat1,
 michael0-victoria0 and dog0-horse0; medians of --repeats):
 
 - GMDS, a symmetric pair with the cross term (`native_seconds("gmds", ...)`, the shapes
   prepared beforehand);
-- a joint frontier, 13 lambdas from one ICP start (`native_seconds("joint", ..., init=["icp"])`);
+- a joint frontier, 13 lambdas from one ICP start (`native_seconds("joint", ..., init=["icp"])`),
+  with the default extrinsic term (two-sided) or the one --extrinsic names (issue 45's table
+  was of the one-sided term, the default then: `--extrinsic one-sided` measures it again);
 - a GMDS model of one shape (`Session.prepare(shape, "gmds")` on a fresh session: the 1000
   samples, their distances and the sample mesh), of cat0;
 - for comparison, the same samples and sample mesh with their distances on the sample mesh
@@ -81,6 +83,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--baseline", help="the Python of an environment with the reference revision's tisim")
+    parser.add_argument("--extrinsic", choices=["one-sided", "two-sided"],
+                        help="the joint distance's extrinsic term (default: the package's)")
     parser.add_argument("--field-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.field_only:
@@ -106,6 +110,9 @@ def main():
 
     field_ms(tisim, vertices, faces)  # the first call pays for the mesh's stencils and pages
 
+    joint_keys = {"init": ["icp"], **SAMPLING}
+    if args.extrinsic:
+        joint_keys["extrinsic"] = args.extrinsic
     shapes = {}
     for pair in PAIRS:
         for name in pair:
@@ -128,7 +135,7 @@ def main():
     reference()
     for shape in shapes.values():
         session.prepare(shape, "gmds", **SAMPLING)
-        session.prepare(shape, "joint", init=["icp"], **SAMPLING)
+        session.prepare(shape, "joint", **joint_keys)
     rows = {"gmds": [], "joint": []}
     by_pair = {}
     for probe, target in PAIRS:
@@ -137,7 +144,7 @@ def main():
         for _ in range(args.repeats):
             times["gmds"].append(_tisim.native_seconds("gmds", *pair, session.copy(), **SAMPLING))
             times["joint"].append(
-                _tisim.native_seconds("joint", *pair, session.copy(), init=["icp"], **SAMPLING)
+                _tisim.native_seconds("joint", *pair, session.copy(), **joint_keys)
             )
         for what, values in times.items():
             rows[what].extend(values)
@@ -146,7 +153,11 @@ def main():
     field = statistics.median(fields) / 1000
     table = [
         ("GMDS, a symmetric pair with the cross term", statistics.median(rows["gmds"]), 5),
-        ("joint frontier, 13 lambdas, one ICP start", statistics.median(rows["joint"]), 5),
+        (
+            f"joint frontier, 13 lambdas, one ICP start ({joint_keys.get('extrinsic', 'default term')})",
+            statistics.median(rows["joint"]),
+            5,
+        ),
         ("GMDS model of one shape (cat0)", statistics.median(model), 150),
         (
             "(cat0's samples, sample mesh and distances on the sample mesh, the paper's D_X)",

@@ -406,6 +406,11 @@ fn inspect(files: &[PathBuf]) -> ExitCode {
                     m.euler_characteristic()
                 );
                 println!(
+                    "  orientation: {} misoriented edges; signed volume {:.6} (positive: a closed mesh's triangles face outwards)",
+                    counts.n_misoriented,
+                    m.signed_volume()
+                );
+                println!(
                     "  area:        {:.6} (sqrt {:.4}); bounding-box diagonal {:.4}",
                     m.total_area(),
                     m.total_area().sqrt(),

@@ -197,8 +197,10 @@ mod tests {
     #[test]
     fn costs_round_trip_through_the_cache() {
         let cache = Cache::in_memory();
+        // 130.65331632653061 is one that serde_json's default float parser reads one unit in
+        // the last place low: a warm rerun's costs would differ from the cold run's.
         let cost = Cost {
-            runs: vec![run("a", 3.0, 1.5)],
+            runs: vec![run("a", 3.0, 1.5), run("b", 7.0, 130.65331632653061)],
         };
         cost.write(&cache, PAIR_COSTS, "key").unwrap();
         assert_eq!(Cost::read(&cache, PAIR_COSTS, "key"), cost);

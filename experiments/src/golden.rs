@@ -28,8 +28,9 @@ const GOLDEN: &[(&str, &str, &str)] = &[
     ("shape-dna-sampled", "16d3457ac3386f9a", "0e94f0e88832360f"),
     ("gmds", "f7cc5a26277e1215", "c00ea87f68a02bc2"),
     ("gmds-sample-mesh", "e8e3e30cb387517a", "de9d40ef6e16e20b"),
-    ("joint", "9bd8d7ccea465b98", "4f067c86f6fad165"),
-    ("joint-one-sided", "1f8956df98bb0234", "26af4644ea3f3416"),
+    ("joint", "129dc3addbf9406b", "f17fa4892d113c04"),
+    ("joint-one-sided", "4cb9e202ec8adbc4", "1956df1e277610a6"),
+    ("joint-surface", "9bd8d7ccea465b98", "4f067c86f6fad165"),
 ];
 
 /// Where each method kind's key version is.

@@ -606,8 +606,8 @@ pub fn status(config_path: &Path, options: &RunOptions) -> Result<String> {
                     format!("{} of {} pairs: done", p.total, p.total)
                 } else {
                     format!(
-                        "{} of {} pairs in finished shards' records, {} in the checkpoints of runs or shards that are running or were killed, {} from runs of other shape sets",
-                        p.from_shards, p.total, p.resumed, p.from_other_sets
+                        "{} of {} pairs in the cache, {} in finished shards' records, {} in the checkpoints of runs or shards that are running or were killed, {} from runs of other shape sets",
+                        p.from_cache, p.total, p.from_shards, p.resumed, p.from_other_sets
                     )
                 }
             }

@@ -956,11 +956,22 @@ fn inspect_reports_meshes_and_errors() {
         "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
     )
     .unwrap();
-    let output = tisim(&["inspect", "ok.off", "bad.off"], &dir);
+    // Two triangles that run along their shared edge 0-1 the same way.
+    std::fs::write(
+        dir.join("turned.off"),
+        "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n3 0 1 2\n3 0 1 3\n",
+    )
+    .unwrap();
+    let output = tisim(&["inspect", "ok.off", "turned.off", "bad.off"], &dir);
     assert!(!output.status.success(), "a broken file makes inspect fail");
     let text = String::from_utf8_lossy(&output.stdout);
     assert!(
         text.contains("1 triangles") && text.contains("area:"),
+        "{text}"
+    );
+    assert!(
+        text.contains("orientation: 0 misoriented edges")
+            && text.contains("orientation: 1 misoriented edges"),
         "{text}"
     );
     assert!(

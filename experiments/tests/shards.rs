@@ -88,6 +88,25 @@ fn three_shards_one_killed_and_rerun_merge_to_the_files_of_one_run() {
         14,
         "five methods, two of them directed, as csv and npy"
     );
+    // A third start: status counts the two cached starts' records among the joint's pairs.
+    let joint_pairs = manifest(&dir.join("whole/every-kind"))["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "joint")
+        .map(|m| m["pairs"]["total"].as_u64().unwrap())
+        .unwrap();
+    let three_starts = EVERY_KIND.replace(
+        "init = [\"icp\", \"gmds\"]",
+        "init = [\"icp\", \"gmds\", \"identity\"]",
+    );
+    std::fs::write(dir.join("three-starts.toml"), three_starts).unwrap();
+    let status = run_ok(&dir, &["status", "three-starts.toml", "--results", "whole"]);
+    let expected = format!(
+        "joint: {joint_pairs} of {} pairs in the cache, 0 in finished shards' records",
+        joint_pairs / 2 * 3
+    );
+    assert!(status.contains(&expected), "{expected}:\n{status}");
 
     // The describe stage: each shape described by one shard.
     let describing: Vec<Child> = (1..=3)

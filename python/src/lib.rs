@@ -263,17 +263,27 @@ fn entry(kind: &str, keys: toml::Table) -> api::MethodEntry {
 // ---- shapes and sessions -----------------------------------------------------------------
 
 /// A shape as the runner holds it: repaired (duplicate vertices merged, degenerate faces
-/// dropped) and scaled as a config's `[preprocess]` table says (`scale`: "none", "unit-area" or
-/// "unit-diagonal"; `components`: "keep-all" or "keep-largest"; the defaults are the config's).
+/// dropped), decimated and scaled as a config's `[preprocess]` table says (`scale`: "none",
+/// "unit-area" or "unit-diagonal"; `components`: "keep-all" or "keep-largest"; `decimate`: a
+/// vertex count to decimate to by quadric error metrics, before scaling; the defaults are the
+/// config's).
 ///
-/// `Shape(vertices, faces, name=None, scale=None, components=None)`; `Shape.read(path, ...)`.
+/// `Shape(vertices, faces, name=None, scale=None, components=None, decimate=None)`;
+/// `Shape.read(path, ...)`.
 #[pyclass(name = "Shape", module = "tisim", frozen)]
 struct PyShape {
     inner: Arc<api::Shape>,
 }
 
-fn preprocess_keys(scale: Option<String>, components: Option<String>) -> PyResult<toml::Table> {
+fn preprocess_keys(
+    scale: Option<String>,
+    components: Option<String>,
+    decimate: Option<u32>,
+) -> PyResult<toml::Table> {
     let mut keys = toml::Table::new();
+    if let Some(decimate) = decimate {
+        keys.insert("decimate".into(), toml::Value::Integer(decimate.into()));
+    }
     if let Some(scale) = scale {
         keys.insert("scale".into(), toml::Value::String(scale));
     }
@@ -287,7 +297,7 @@ fn preprocess_keys(scale: Option<String>, components: Option<String>) -> PyResul
 #[pymethods]
 impl PyShape {
     #[new]
-    #[pyo3(signature = (vertices, faces, name=None, scale=None, components=None))]
+    #[pyo3(signature = (vertices, faces, name=None, scale=None, components=None, decimate=None))]
     fn new(
         py: Python<'_>,
         vertices: &Bound<'_, PyAny>,
@@ -295,8 +305,9 @@ impl PyShape {
         name: Option<String>,
         scale: Option<String>,
         components: Option<String>,
+        decimate: Option<u32>,
     ) -> PyResult<Self> {
-        let keys = preprocess_keys(scale, components)?;
+        let keys = preprocess_keys(scale, components, decimate)?;
         let positions = vertices_arg(vertices, "vertices")?;
         let triangles = faces_arg(faces)?;
         let name = name.unwrap_or_else(|| "shape".to_string());
@@ -308,17 +319,18 @@ impl PyShape {
         })
     }
 
-    /// A shape read from an OFF, OBJ or PLY file (named by the file's stem), repaired and
-    /// scaled as for `Shape(...)`.
+    /// A shape read from an OFF, OBJ or PLY file (named by the file's stem), repaired,
+    /// decimated and scaled as for `Shape(...)`.
     #[staticmethod]
-    #[pyo3(signature = (path, scale=None, components=None))]
+    #[pyo3(signature = (path, scale=None, components=None, decimate=None))]
     fn read(
         py: Python<'_>,
         path: PathBuf,
         scale: Option<String>,
         components: Option<String>,
+        decimate: Option<u32>,
     ) -> PyResult<Self> {
-        let keys = preprocess_keys(scale, components)?;
+        let keys = preprocess_keys(scale, components, decimate)?;
         let shape = py
             .detach(|| api::Shape::read(&path, &keys))
             .map_err(mesh_error)?;

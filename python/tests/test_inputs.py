@@ -227,3 +227,20 @@ def test_a_shape_of_bad_arrays_is_refused_not_a_panic():
         tisim.Shape(np.eye(3), [[0, 1, 7]])
     with pytest.raises(tisim.MeshError, match="No such file"):
         tisim.Shape.read("/nonexistent/shape.off")
+
+
+def test_a_shape_is_decimated_as_a_config_says_and_a_bad_target_names_the_key():
+    v, f = icosphere(4)
+    small = tisim.Shape(v, f, name="ball", decimate=500)
+    assert len(small.vertices) == 500 and small.n_components == 1
+    assert f"decimated from {len(v)} vertices" in small.repairs
+    # Decimation keeps the sphere's shape: every vertex near the unit sphere.
+    radii = np.linalg.norm(small.vertices, axis=1)
+    assert np.all(np.abs(radii - 1) < 0.05), (radii.min(), radii.max())
+    # Scaled after decimating: unit area is the decimated mesh's.
+    scaled = tisim.Shape(v, f, decimate=500, scale="unit-area")
+    assert scaled.scale_factor != 1.0
+    for target in (3, len(v) + 1):
+        with pytest.raises(tisim.Error, match=f"decimate = {target}") as raised:
+            tisim.Shape(v, f, name="ball", decimate=target)
+        assert "ball" in str(raised.value)

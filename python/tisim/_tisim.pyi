@@ -27,7 +27,7 @@ class MethodError(Error):
     """A method that failed on a shape or pair, with the runner's message."""
 
 class Shape:
-    """A shape as the runner holds it: repaired and scaled as a ``[preprocess]`` table says."""
+    """A shape as the runner holds it: repaired, decimated and scaled as a ``[preprocess]`` table says."""
 
     def __init__(
         self,
@@ -36,9 +36,15 @@ class Shape:
         name: Optional[str] = None,
         scale: Optional[str] = None,
         components: Optional[str] = None,
+        decimate: Optional[int] = None,
     ) -> None: ...
     @staticmethod
-    def read(path: Path, scale: Optional[str] = None, components: Optional[str] = None) -> "Shape": ...
+    def read(
+        path: Path,
+        scale: Optional[str] = None,
+        components: Optional[str] = None,
+        decimate: Optional[int] = None,
+    ) -> "Shape": ...
     @property
     def name(self) -> str: ...
     @property

@@ -18,7 +18,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use mesh::{Mesh, MeshError, vec3};
+use mesh::{EdgeCounts, Mesh, MeshError, vec3};
 
 use crate::collapse::collapse_onto;
 use crate::farthest_point::{FirstSample, NO_SAMPLE, farthest_point_sampling};
@@ -368,37 +368,20 @@ fn rotate_smallest_first(t: [u32; 3]) -> [u32; 3] {
 }
 
 fn check_topology(n: usize, triangles: &[[u32; 3]], graph_edges: &[[u32; 2]]) -> SampleTopology {
-    // Each undirected triangle edge with its count of uses in each direction.
-    let mut uses: BTreeMap<[u32; 2], [usize; 2]> = BTreeMap::new();
     let mut in_triangle = vec![false; n];
-    for t in triangles {
-        for i in 0..3 {
-            let (a, b) = (t[i], t[(i + 1) % 3]);
-            let entry = uses.entry([a.min(b), a.max(b)]).or_default();
-            entry[usize::from(a > b)] += 1;
-            in_triangle[a as usize] = true;
-        }
+    for &v in triangles.iter().flatten() {
+        in_triangle[v as usize] = true;
     }
-    let mut boundary_edges = 0;
-    let mut non_manifold_edges = 0;
-    let mut misoriented_edges = 0;
-    for &[forward, backward] in uses.values() {
-        match (forward, backward) {
-            (1, 0) | (0, 1) => boundary_edges += 1,
-            (1, 1) => {}
-            (2, 0) | (0, 2) => misoriented_edges += 1,
-            _ => non_manifold_edges += 1,
-        }
-    }
+    let edges = EdgeCounts::of(triangles);
     SampleTopology {
         connectivity: Connectivity::VoronoiDual,
         stuck_vertices: 0,
         capped_holes: 0,
         left_out_triangles: 0,
-        euler_characteristic: n as i64 - uses.len() as i64 + triangles.len() as i64,
-        boundary_edges,
-        non_manifold_edges,
-        misoriented_edges,
+        euler_characteristic: n as i64 - edges.n_edges as i64 + triangles.len() as i64,
+        boundary_edges: edges.n_boundary,
+        non_manifold_edges: edges.n_nonmanifold,
+        misoriented_edges: edges.n_misoriented,
         non_manifold_vertices: count_non_manifold_vertices(n, triangles),
         isolated_samples: in_triangle.iter().filter(|&&t| !t).count(),
         graph_components: count_components(n, graph_edges),

@@ -80,14 +80,7 @@ fn icosphere_samples_make_a_closed_sphere() {
         assert_eq!(samples.triangles.len(), 2 * n - 4);
         let mesh = samples.to_mesh().unwrap();
         // Outward orientation, as the icosphere's.
-        let volume: f64 = mesh
-            .triangles()
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|x| mesh.position(x as usize));
-                mesh::vec3::dot(a, mesh::vec3::cross(b, c)) / 6.0
-            })
-            .sum();
+        let volume = mesh.signed_volume();
         assert!(volume > 0.0, "{n}: volume {volume}");
     }
 }

@@ -6,9 +6,12 @@
 //!
 //! `cargo bench -p joint` (needs the shared data: `$TISIM_DATA_DIR`, else `../shared/data`).
 //! `JOINT_SOLVER=lbfgs` and `JOINT_SAFEGUARD=0` override the defaults (the comparisons behind
-//! them); `JOINT_MISFIT=point` the paper's misfit of eq. 29; `JOINT_CLOSEST=inverse-distance` takes the paper's closest-point rule;
+//! them); `JOINT_MISFIT=point` the paper's misfit of eq. 29; `JOINT_CLOSEST=inverse-distance` takes the paper's closest-point rule
+//! and `JOINT_CLOSEST=surface` the closest point facing either way (the default is `facing`);
 //! `JOINT_MAX_INNER`, `JOINT_MAX_OUTER` and `JOINT_TOLERANCE` set those parameters;
 //! `JOINT_COARSE=25` fits a coarse level of that many points first at each λ;
+//! `JOINT_EXTRINSIC=one-sided` the paper's eq. 19 (the default is two-sided), and
+//! `JOINT_COVERAGE_POINTS=N` the two-sided term's model points;
 //! `JOINT_BENCH_PAIRS=3` runs the first pairs only.
 #![allow(clippy::print_stdout, missing_docs)]
 
@@ -53,8 +56,10 @@ fn main() {
     if std::env::var("JOINT_EXTRINSIC").as_deref() == Ok("one-sided") {
         params.extrinsic = joint::ExtrinsicTerm::OneSided;
     }
-    if std::env::var("JOINT_CLOSEST").as_deref() == Ok("inverse-distance") {
-        params.closest = ClosestPoint::InverseDistance { k: 3 };
+    match std::env::var("JOINT_CLOSEST").as_deref() {
+        Ok("inverse-distance") => params.closest = ClosestPoint::InverseDistance { k: 3 },
+        Ok("surface") => params.closest = ClosestPoint::Surface,
+        _ => {}
     }
     let number = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
     if let Some(v) = number("JOINT_MAX_INNER") {

@@ -10,7 +10,7 @@ use mesh::vec3;
 
 use crate::error::JointError;
 use crate::fit::JointParams;
-use crate::model::{Model, Nearest};
+use crate::model::{ClosestPoint, Model, Nearest};
 use crate::path_tensor::PathForest;
 use crate::probe::{Probe, edge_lengths};
 
@@ -95,8 +95,9 @@ pub enum ExtrinsicTerm {
     /// The mean of that half and the other: `½ [(1/N) Σ_i d²(z_i, Ŷ) + (1/K) Σ_k d²(y_k, Ẑ)]`,
     /// adding the squared distance of each of the model's first K points
     /// (`JointParams::coverage_points`, by default as many as the probe's) to the deformed
-    /// probe's triangles, so a fit must also cover the model. The mean of the halves (not their sum) keeps d_ext the one-sided
-    /// value where the two halves agree, so a λ weighs the same.
+    /// probe's triangles, so a fit must also cover the model. The mean of the halves (not
+    /// their sum) keeps d_ext the one-sided value where the two halves agree, so a λ weighs
+    /// the same.
     TwoSided,
 }
 
@@ -155,8 +156,22 @@ pub(crate) fn linearise(
     let (forest, distances) = PathForest::shortest(&probe.graph, &lengths);
     let paths_time = started.elapsed();
     let started = Instant::now();
-    let (targets, mut normals): (Vec<[f64; 3]>, Vec<Option<[f64; 3]>>) =
-        z.iter().map(|&p| model.target(p, params.closest)).unzip();
+    let facing = params.closest == ClosestPoint::Facing;
+    let sign = if facing {
+        orientation(probe, model, z)
+    } else {
+        0.0
+    };
+    let probe_normals = if facing {
+        vertex_normals(z, probe.triangles())
+    } else {
+        vec![[0.0; 3]; z.len()]
+    };
+    let (targets, mut normals): (Vec<[f64; 3]>, Vec<Option<[f64; 3]>>) = z
+        .iter()
+        .zip(&probe_normals)
+        .map(|(&p, &n)| model.target(p, params.closest, vec3::scale(n, sign)))
+        .unzip();
     let mut coverage = match params.extrinsic {
         ExtrinsicTerm::OneSided => Vec::new(),
         ExtrinsicTerm::TwoSided => {
@@ -166,8 +181,12 @@ pub(crate) fn linearise(
             let deformed = Model::new(z.to_vec(), probe.triangles().to_vec())?;
             model
                 .surface_points()
+                .zip(model.surface_normals())
                 .take(params.coverage_points.unwrap_or(z.len()))
-                .map(|&y| deformed.nearest_on_surface(y))
+                .map(|(&y, &n)| match facing {
+                    true => deformed.nearest_facing(y, vec3::scale(n, sign)),
+                    false => deformed.nearest_on_surface(y),
+                })
                 .collect()
         }
     };
@@ -205,6 +224,38 @@ pub(crate) fn linearise(
         paths_time,
         closest_time,
     })
+}
+
+/// Which way the deformed probe `z` lies on the model: +1 where its normals mostly agree with
+/// the model's nearest ones, −1 where they mostly oppose them (a start that mirrors a symmetric
+/// shape, or a probe meshed the other way round). `ClosestPoint::Facing` matches normals after
+/// this sign, so that it charges for parts folded against the rest, not for a whole mirror.
+pub(crate) fn orientation(probe: &Probe, model: &Model, z: &[[f64; 3]]) -> f64 {
+    let agreement: f64 = z
+        .iter()
+        .zip(vertex_normals(z, probe.triangles()))
+        .map(|(&p, n)| vec3::dot(n, model.normal_near(p)))
+        .sum();
+    if agreement >= 0.0 { 1.0 } else { -1.0 }
+}
+
+/// Area-weighted unit normals at the points of a mesh (zero at a point on no triangle).
+fn vertex_normals(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
+    let mut normals = vec![[0.0; 3]; points.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|v| points[v as usize]);
+        let n = vec3::cross(vec3::sub(b, a), vec3::sub(c, a));
+        for &v in t {
+            normals[v as usize] = vec3::add(normals[v as usize], n);
+        }
+    }
+    for n in &mut normals {
+        let length = vec3::norm(*n);
+        if length > 0.0 {
+            *n = vec3::scale(*n, 1.0 / length);
+        }
+    }
+    normals
 }
 
 /// Why a two-sided fit cannot run without the probe's triangles.
@@ -496,6 +547,60 @@ mod tests {
         }
     }
 
+    /// A probe folded over onto a slab (two planes 2 apart, facing away from each other):
+    /// unsigned, the fold lies on the top and costs nothing; facing, the folded-back part faces
+    /// down, so it is measured to the bottom plane, 2 away.
+    #[test]
+    fn a_fold_pays_only_when_closest_points_face_the_probe() {
+        let slab = Model::new(
+            vec![
+                [-10.0, -10.0, 1.0],
+                [10.0, -10.0, 1.0],
+                [10.0, 10.0, 1.0],
+                [-10.0, 10.0, 1.0],
+                [-10.0, -10.0, -1.0],
+                [10.0, -10.0, -1.0],
+                [10.0, 10.0, -1.0],
+                [-10.0, 10.0, -1.0],
+            ],
+            vec![[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6]],
+        )
+        .expect("sound");
+        let probe = grid(5);
+        let lying: Vec<[f64; 3]> = probe
+            .positions()
+            .iter()
+            .map(|p| [p[0], p[1], 1.0])
+            .collect();
+        // Folded along x = 2: the columns x = 3, 4 land on x = 1, 0, upside down.
+        let folded: Vec<[f64; 3]> = lying
+            .iter()
+            .map(|p| [p[0].min(4.0 - p[0]), p[1], 1.0])
+            .collect();
+        let misfit = |rule, z: &[[f64; 3]]| {
+            let params = params(
+                IntrinsicTerm::Global,
+                ExtrinsicTerm::OneSided,
+                rule,
+                Misfit::Point,
+            );
+            linearise(&probe, &slab, &params, z)
+                .unwrap()
+                .terms
+                .extrinsic
+        };
+        assert_eq!(misfit(ClosestPoint::Surface, &lying), 0.0);
+        assert_eq!(misfit(ClosestPoint::Facing, &lying), 0.0);
+        assert_eq!(misfit(ClosestPoint::Surface, &folded), 0.0);
+        // The 10 points of the folded-back columns at squared distance 4, of 25 (the fold's
+        // own column, whose normals cancel, may go either way).
+        let facing = misfit(ClosestPoint::Facing, &folded);
+        assert!((1.6..=2.4 + 1e-12).contains(&facing), "{facing}");
+        // The whole probe upside down is a mirror, not a fold: the start's sign takes it.
+        let flipped: Vec<[f64; 3]> = lying.iter().map(|p| [4.0 - p[0], p[1], 1.0]).collect();
+        assert_eq!(misfit(ClosestPoint::Facing, &flipped), 0.0);
+    }
+
     /// The gradient of eqs. 25–29 (and of the two-sided term's other half) against central
     /// differences of σ, with 𝓘, Y* and the model points' places on the probe fixed at a
     /// randomly deformed grid over a bumpy model.
@@ -523,6 +628,7 @@ mod tests {
                         (ClosestPoint::Surface, Misfit::Point),
                         (ClosestPoint::Surface, Misfit::Plane),
                         (ClosestPoint::InverseDistance { k: 3 }, Misfit::Point),
+                        (ClosestPoint::Facing, Misfit::Plane),
                     ] {
                         let params = params(term, extrinsic, rule, misfit);
                         let fixed = linearise(&probe, &model, &params, &z).unwrap();

@@ -56,7 +56,8 @@ pub struct JointParams {
     /// runner's) makes a prefix a coarser sampling, so the default measures both halves at the
     /// probe's resolution, each half as many closest-point queries.
     pub coverage_points: Option<usize>,
-    /// How y* is found (default the exact closest point on the model's triangles).
+    /// How y* is found (default the exact closest point on the model's triangles that face
+    /// the way the deformed probe does there).
     pub closest: ClosestPoint,
     /// How the inner problem models the misfit around y* (default point-to-plane).
     pub misfit: Misfit,
@@ -86,7 +87,7 @@ impl Default for JointParams {
             intrinsic: IntrinsicTerm::Global,
             extrinsic: ExtrinsicTerm::TwoSided,
             coverage_points: None,
-            closest: ClosestPoint::Surface,
+            closest: ClosestPoint::Facing,
             misfit: Misfit::Plane,
             solver: Solver::ConjugateGradient,
             max_outer: 30,

@@ -9,7 +9,7 @@ use crate::error::JointError;
 /// How y*_i, the model point that z_i is pulled towards, is found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ClosestPoint {
-    /// The exact closest point on the model's triangles (default): d(z_i, Ŷ) of eq. 19 is the
+    /// The exact closest point on the model's triangles: d(z_i, Ŷ) of eq. 19 is the
     /// distance to the discretised surface, which this is.
     Surface,
     /// The paper's rule (section 4.2): the average of the `k` nearest model points weighted in
@@ -19,6 +19,11 @@ pub enum ClosestPoint {
         /// Nearest points averaged (at least 1).
         k: usize,
     },
+    /// The exact closest point among the model's triangles that face the way the deformed
+    /// probe faces at z_i (default) (their normals less than 90° apart, once the start's orientation is
+    /// known): a probe folded over to lie on the model is pulled to the side of the model it
+    /// faces, so a fold pays a misfit. Where no triangle faces that way, `Surface`'s point.
+    Facing,
 }
 
 impl ClosestPoint {
@@ -27,6 +32,7 @@ impl ClosestPoint {
         match self {
             ClosestPoint::Surface => "surface",
             ClosestPoint::InverseDistance { .. } => "inverse-distance",
+            ClosestPoint::Facing => "facing",
         }
     }
 }
@@ -62,6 +68,12 @@ pub struct Model {
     radii: Vec<f64>,
     /// The rest (long bridges, slivers): tested on every query.
     large: Vec<u32>,
+    /// Each triangle's unit normal (zero for a degenerate one), by its corners' order.
+    normals: Vec<[f64; 3]>,
+    /// Each point's area-weighted normal (unit, or zero off the surface).
+    point_normals: Vec<[f64; 3]>,
+    /// The bounding box's diagonal: no search needs to reach further than it.
+    extent: f64,
 }
 
 impl Model {
@@ -131,6 +143,28 @@ impl Model {
             small_tree.add(&centres[k], g as u64);
         }
         let surface = (0..n as u32).filter(|&v| on_surface[v as usize]).collect();
+        let normals: Vec<[f64; 3]> = triangles
+            .iter()
+            .map(|t| unit(triangle_normal(t.map(|v| points[v as usize]))))
+            .collect();
+        let mut point_normals = vec![[0.0; 3]; n];
+        for t in &triangles {
+            let area_normal = triangle_normal(t.map(|v| points[v as usize]));
+            for &v in t {
+                point_normals[v as usize] = vec3::add(point_normals[v as usize], area_normal);
+            }
+        }
+        point_normals.iter_mut().for_each(|m| *m = unit(*m));
+        let (lo, hi) = points.iter().fold(
+            ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(lo, hi), p| {
+                (
+                    std::array::from_fn(|m| lo[m].min(p[m])),
+                    std::array::from_fn(|m| hi[m].max(p[m])),
+                )
+            },
+        );
+        let extent = vec3::distance(lo, hi);
         Ok(Self {
             points,
             triangles,
@@ -141,6 +175,9 @@ impl Model {
             small_radius,
             radii,
             large,
+            normals,
+            point_normals,
+            extent,
         })
     }
 
@@ -160,17 +197,99 @@ impl Model {
         self.surface.iter().map(|&v| &self.points[v as usize])
     }
 
-    /// y* for the point `z` by `rule`.
+    /// y* for the point `z` by `rule` (`Facing`, knowing no probe here, as `Surface`).
     pub fn closest(&self, z: [f64; 3], rule: ClosestPoint) -> [f64; 3] {
-        self.target(z, rule).0
+        self.target(z, rule, [0.0; 3]).0
     }
 
     /// y* and, where it lies inside a triangle (so that `z − y*` is along its normal), that
     /// triangle's unit normal: the tangent plane of the point-to-plane misfit.
-    pub(crate) fn target(&self, z: [f64; 3], rule: ClosestPoint) -> ([f64; 3], Option<[f64; 3]>) {
+    /// `facing` is the deformed probe's (oriented) normal at z, which `Facing` needs.
+    pub(crate) fn target(
+        &self,
+        z: [f64; 3],
+        rule: ClosestPoint,
+        facing: [f64; 3],
+    ) -> ([f64; 3], Option<[f64; 3]>) {
         match rule {
             ClosestPoint::Surface => self.closest_on_surface(z),
             ClosestPoint::InverseDistance { k } => (self.inverse_distance_average(z, k), None),
+            ClosestPoint::Facing => {
+                let nearest = self.nearest_facing(z, facing);
+                (nearest.point, nearest.normal)
+            }
+        }
+    }
+
+    /// The normals of [`Self::surface_points`], in their order.
+    pub(crate) fn surface_normals(&self) -> impl Iterator<Item = &[f64; 3]> {
+        self.surface
+            .iter()
+            .map(|&v| &self.point_normals[v as usize])
+    }
+
+    /// The normal of the model vertex nearest to `z`: which way the model faces there.
+    pub(crate) fn normal_near(&self, z: [f64; 3]) -> [f64; 3] {
+        let v = self.point_tree.nearest_one::<SquaredEuclidean>(&z).item as usize;
+        self.point_normals[v]
+    }
+
+    /// The closest point to `z` on the triangles whose normal is less than 90° from `facing`;
+    /// [`Self::nearest_on_surface`]'s where none is (or `facing` is zero).
+    pub(crate) fn nearest_facing(&self, z: [f64; 3], facing: [f64; 3]) -> Nearest {
+        if facing == [0.0; 3] {
+            return self.nearest_on_surface(z);
+        }
+        let accept = |t: usize| vec3::dot(self.normals[t], facing) > 0.0;
+        // Every triangle holding a point within d of z has its centre within d + its radius;
+        // a search out to `reach` is therefore exact once the best accepted point lies within
+        // `reach - small_radius`, and else is widened.
+        let to_vertex = self
+            .point_tree
+            .nearest_one::<SquaredEuclidean>(&z)
+            .distance
+            .sqrt();
+        // Every centre lies in the bounding box, so within `to_vertex + extent` of z: a search
+        // that far has seen every triangle.
+        let everything = to_vertex + self.extent + self.small_radius;
+        let mut reach = to_vertex + self.small_radius;
+        loop {
+            let mut best: Option<(f64, Nearest)> = None;
+            let candidates = self
+                .small_tree
+                .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
+            let triangles = candidates
+                .iter()
+                .flat_map(|c| {
+                    self.small_groups[c.item as usize]
+                        .iter()
+                        .map(|&t| t as usize)
+                })
+                .chain(self.large.iter().map(|&t| t as usize));
+            for t in triangles.filter(|&t| accept(t)) {
+                let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
+                let (q, inside, weights) = closest_in_triangle(z, a, b, c);
+                let d2 = vec3::dot(vec3::sub(q, z), vec3::sub(q, z));
+                if best.as_ref().is_none_or(|(b2, _)| d2 < *b2) {
+                    let normal = self.normals[t];
+                    best = Some((
+                        d2,
+                        Nearest {
+                            point: q,
+                            normal: (inside && normal != [0.0; 3]).then_some(normal),
+                            corners: self.triangles[t],
+                            weights,
+                        },
+                    ));
+                }
+            }
+            match best {
+                Some((d2, nearest)) if d2.sqrt() + self.small_radius <= reach => return nearest,
+                _ if reach >= everything => {
+                    return best.map_or_else(|| self.nearest_on_surface(z), |b| b.1);
+                }
+                _ => reach = (2.0 * reach).min(everything),
+            }
         }
     }
 
@@ -244,6 +363,21 @@ impl Model {
             weights += 1.0 / d;
         }
         vec3::scale(sum, 1.0 / weights)
+    }
+}
+
+/// A triangle's normal with its area for length (by its corners' order).
+fn triangle_normal([a, b, c]: [[f64; 3]; 3]) -> [f64; 3] {
+    vec3::scale(vec3::cross(vec3::sub(b, a), vec3::sub(c, a)), 0.5)
+}
+
+/// `v` scaled to unit length; zero stays zero.
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let length = vec3::norm(v);
+    if length > 0.0 {
+        vec3::scale(v, 1.0 / length)
+    } else {
+        v
     }
 }
 
@@ -410,6 +544,42 @@ pub(crate) mod tests {
         // The paper's rule lands on a sample when z sits on it.
         let on = model.closest(points[30], ClosestPoint::InverseDistance { k: 4 });
         assert_eq!(on, points[30]);
+    }
+
+    #[test]
+    fn facing_queries_match_a_scan_of_the_facing_triangles() {
+        // An icosphere's triangles face outwards, so a direction accepts the hemisphere that
+        // faces that way: random points and directions against a scan of those triangles.
+        let sphere = mesh::primitives::icosphere(2, 1.0);
+        let points = sphere.positions().to_vec();
+        let triangles = sphere.triangles().to_vec();
+        let model = Model::new(points.clone(), triangles.clone()).expect("sound");
+        let mut rng = SplitMix64::new(11);
+        for _ in 0..200 {
+            let z: [f64; 3] = std::array::from_fn(|_| 3.0 * rng.next_f64() - 1.5);
+            let facing: [f64; 3] = std::array::from_fn(|_| rng.next_f64() - 0.5);
+            let fast = vec3::distance(z, model.nearest_facing(z, facing).point);
+            let accepted: Vec<[u32; 3]> = triangles
+                .iter()
+                .zip(&model.normals)
+                .filter(|(_, n)| vec3::dot(**n, facing) > 0.0)
+                .map(|(t, _)| *t)
+                .collect();
+            let slow = distance_by_scan(z, &points, &accepted);
+            assert!((fast - slow).abs() < 1e-12, "{fast} vs {slow}");
+        }
+        // Just above the north pole, facing down (as a probe folded over there would), the
+        // nearest triangles facing that way are on the lower hemisphere, whose nearest points
+        // are on the equator: √(1 + 1.1²) away, not 0.1.
+        let above = [0.0, 0.0, 1.1];
+        let down = model.nearest_facing(above, [0.0, 0.0, -1.0]).point;
+        let equator = (1.0f64 + 1.1 * 1.1).sqrt();
+        assert!(
+            (vec3::distance(above, down) - equator).abs() < 0.05,
+            "{down:?}"
+        );
+        let up = model.nearest_facing(above, [0.0, 0.0, 1.0]).point;
+        assert!(vec3::distance(above, up) < 0.11, "{up:?}");
     }
 
     /// The distance from `z` to the nearest of `triangles`, one by one: the slow oracle.

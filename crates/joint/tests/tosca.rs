@@ -6,7 +6,7 @@
 
 mod common;
 
-use joint::{ExtrinsicTerm, JointParams, default_lambdas, fit, frontier};
+use joint::{ClosestPoint, ExtrinsicTerm, JointParams, default_lambdas, fit, frontier};
 
 /// The probe's samples are the first of the model's (farthest-point order), so X itself lies
 /// on the model at zero cost. Started from X moved rigidly off it (a few degrees and a few
@@ -70,7 +70,10 @@ fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
 /// two-sided term has a floor the one-sided has not: the model's points lie on the curved
 /// surface between the coarse probe's vertices, off its flat triangles, so at λ = 100 it
 /// falls to 1–1.5% of its start on these three probes (bound: 3%) where the one-sided falls
-/// below 0.01% (bound: 0.1%). `--nocapture` prints both ends of each frontier.
+/// below 0.01% (bound: 0.1%). Closest points facing either way (`ClosestPoint::Surface`): with
+/// the default facing rule victoria0's one-sided term stops at 1.6% of its start, since from
+/// Z = X part of the probe can only reach the model folded over, which that rule charges for.
+/// `--nocapture` prints both ends of each frontier.
 #[test]
 fn the_sweep_runs_from_rigid_to_on_the_model_monotonically() {
     let Some(data) = testdata::data_dir("joint TOSCA tests") else {
@@ -87,6 +90,7 @@ fn the_sweep_runs_from_rigid_to_on_the_model_monotonically() {
         ] {
             let params = JointParams {
                 extrinsic,
+                closest: ClosestPoint::Surface,
                 ..JointParams::default()
             };
             let f = frontier(

@@ -90,6 +90,34 @@ pub struct EdgeCounts {
     pub n_boundary: usize,
     /// Edges in more than two triangles.
     pub n_nonmanifold: usize,
+    /// Edges in two triangles that run along them the same way: the two triangles face
+    /// opposite sides, so the mesh is not consistently oriented there.
+    pub n_misoriented: usize,
+}
+
+impl EdgeCounts {
+    /// The counts of any triangles (vertex indices, oriented by their order).
+    pub fn of(triangles: &[[u32; 3]]) -> EdgeCounts {
+        // Each triangle edge as [min, max] with whether the triangle runs along it upwards.
+        let mut edges = Vec::with_capacity(3 * triangles.len());
+        for &[a, b, c] in triangles {
+            for (u, v) in [(a, b), (b, c), (c, a)] {
+                edges.push(([u.min(v), u.max(v)], u < v));
+            }
+        }
+        edges.sort_unstable();
+        let mut counts = EdgeCounts::default();
+        for run in edges.chunk_by(|a, b| a.0 == b.0) {
+            counts.n_edges += 1;
+            match run {
+                [_] => counts.n_boundary += 1,
+                [first, second] if first.1 == second.1 => counts.n_misoriented += 1,
+                [_, _] => {}
+                _ => counts.n_nonmanifold += 1,
+            }
+        }
+        counts
+    }
 }
 
 /// How to normalise a mesh's scale. Positions are scaled about the origin.
@@ -246,20 +274,22 @@ impl Mesh {
         edges
     }
 
-    /// Counts of edges, boundary edges and non-manifold edges.
+    /// Counts of edges, boundary edges, non-manifold edges and misoriented edges.
     pub fn edge_counts(&self) -> EdgeCounts {
-        let mut edges = self.directed_half_edges();
-        edges.sort_unstable();
-        let mut counts = EdgeCounts::default();
-        for run in edges.chunk_by(|a, b| a == b) {
-            counts.n_edges += 1;
-            match run.len() {
-                1 => counts.n_boundary += 1,
-                2 => {}
-                _ => counts.n_nonmanifold += 1,
-            }
-        }
-        counts
+        EdgeCounts::of(&self.triangles)
+    }
+
+    /// The volume the triangles enclose, (1/6) Σ a · (b × c) over the triangles (a, b, c):
+    /// positive when a closed, consistently oriented mesh's triangles face outwards, negative
+    /// when they face inwards. For an open mesh it depends on where the origin is.
+    pub fn signed_volume(&self) -> f64 {
+        (0..self.n_triangles())
+            .map(|f| {
+                let [a, b, c] = self.triangle_corners(f);
+                vec3::dot(a, vec3::cross(b, c))
+            })
+            .sum::<f64>()
+            / 6.0
     }
 
     /// The Euler characteristic V − E + F, counting only vertices that some triangle uses.

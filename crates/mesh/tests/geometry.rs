@@ -50,6 +50,50 @@ fn cube_geometry() {
 }
 
 #[test]
+fn orientation_is_counted_and_signed() {
+    let cube = cube();
+    assert_eq!(cube.edge_counts().n_misoriented, 0);
+    assert!((cube.signed_volume() - 1.0).abs() < 1e-12, "outward: +1");
+    // Anywhere in space: the volume of a closed mesh does not depend on the origin.
+    let moved: Vec<_> = cube
+        .positions()
+        .iter()
+        .map(|p| [p[0] - 3.0, p[1] + 2.0, p[2] + 9.0])
+        .collect();
+    assert!((cube.with_positions(moved).unwrap().signed_volume() - 1.0).abs() < 1e-9);
+    let flip = |t: &[u32; 3]| [t[0], t[2], t[1]];
+    let inward = Mesh::new(
+        cube.positions().to_vec(),
+        cube.triangles().iter().map(flip).collect(),
+    )
+    .unwrap();
+    assert_eq!(inward.edge_counts().n_misoriented, 0);
+    assert!((inward.signed_volume() + 1.0).abs() < 1e-12, "inward: -1");
+    // One triangle turned over: its three edges each run the same way as their neighbour's.
+    let mut one = cube.triangles().to_vec();
+    one[0] = flip(&one[0]);
+    let counts = Mesh::new(cube.positions().to_vec(), one)
+        .unwrap()
+        .edge_counts();
+    assert_eq!(
+        (
+            counts.n_edges,
+            counts.n_boundary,
+            counts.n_nonmanifold,
+            counts.n_misoriented
+        ),
+        (18, 0, 0, 3)
+    );
+    let sphere = mesh::primitives::icosphere(2, 2.0);
+    let exact = 4.0 / 3.0 * std::f64::consts::PI * 8.0;
+    assert!(
+        (sphere.signed_volume() / exact - 1.0).abs() < 0.05,
+        "{}",
+        sphere.signed_volume()
+    );
+}
+
+#[test]
 fn normalisation_reaches_unit_area_and_diagonal() {
     let big = cube().scaled(7.5);
     let (unit_area, factor) = big.normalized(ScaleNormalization::UnitArea);

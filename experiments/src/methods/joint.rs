@@ -68,7 +68,8 @@ struct Keys {
     /// Starts: `"identity"` or names of ICP and GMDS methods of this config.
     #[serde(skip_serializing_if = "Option::is_none")]
     init: Option<Vec<String>>,
-    /// y*: `"surface"` (exact closest point) or `"inverse-distance"` (the paper's rule).
+    /// y*: `"facing"` (the exact closest point among the triangles facing the way the probe
+    /// does), `"surface"` (the exact closest point) or `"inverse-distance"` (the paper's rule).
     #[serde(skip_serializing_if = "Option::is_none")]
     closest: Option<ClosestKind>,
     /// d_ext: `"one-sided"` (probe to model, eq. 19) or `"two-sided"` (and model to probe).
@@ -127,8 +128,8 @@ enum ScalarizationKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum Normalization {
-    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units
-    /// (the paper's: its frontiers are in the probe's units).
+    /// The probe's squared diameter (`joint::Frontier::scale`): d(i, j) in shape i's units,
+    /// as frontiers are reported.
     Probe,
     /// The product of the probe's and the model's diameters (each its own probe's geodesic
     /// diameter): the same divisor for d(i, j) and d(j, i), so a symmetrisation compares two
@@ -143,6 +144,7 @@ pub(crate) enum Normalization {
 enum ClosestKind {
     Surface,
     InverseDistance,
+    Facing,
 }
 
 /// The λ of the default `lambda-norm`: both terms are mean squared lengths, so λ = 1 weighs a
@@ -248,7 +250,7 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
     if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
         bail!("init names \"{}\" twice", w[0]);
     }
-    let closest_kind = keys.closest.unwrap_or(ClosestKind::Surface);
+    let closest_kind = keys.closest.unwrap_or(ClosestKind::Facing);
     if keys.closest_k.is_some() && closest_kind != ClosestKind::InverseDistance {
         bail!("closest_k applies only with closest = \"inverse-distance\"");
     }
@@ -282,6 +284,7 @@ fn parse_joint(name: &str, keys: &toml::Table) -> Result<Joint> {
             ClosestKind::InverseDistance => joint::ClosestPoint::InverseDistance {
                 k: keys.closest_k.unwrap_or(CLOSEST_K),
             },
+            ClosestKind::Facing => joint::ClosestPoint::Facing,
         },
         misfit: keys.misfit.unwrap_or(d.misfit),
         solver: keys.solver.unwrap_or(d.solver),
@@ -462,6 +465,34 @@ impl JointRecord {
             .iter()
             .map(|p| (p.intrinsic, p.extrinsic))
             .collect()
+    }
+
+    /// The record of a frontier whose model is `model`.
+    fn of(frontier: &joint::Frontier, model: &JointShape) -> Self {
+        let normalized = frontier.normalized();
+        let model_diameter = model.probe.diameter();
+        JointRecord {
+            scale: frontier.scale,
+            // As `joint::Frontier::scale` is made of the probe's.
+            model_scale: if model_diameter > 0.0 {
+                model_diameter * model_diameter
+            } else {
+                1.0
+            },
+            points: frontier
+                .points
+                .iter()
+                .zip(normalized)
+                .map(|(p, (intrinsic, extrinsic))| JointPoint {
+                    lambda: p.lambda,
+                    intrinsic,
+                    extrinsic,
+                    start: p.start,
+                    outer_iterations: p.outer_iterations,
+                    converged: p.converged,
+                })
+                .collect(),
+        }
     }
 
     /// `(d_int, d_ext)` of every λ divided as `normalize` says.
@@ -726,6 +757,7 @@ impl Method for Joint {
         let (closest, closest_k) = match p.closest {
             joint::ClosestPoint::Surface => (ClosestKind::Surface, None),
             joint::ClosestPoint::InverseDistance { k } => (ClosestKind::InverseDistance, Some(k)),
+            joint::ClosestPoint::Facing => (ClosestKind::Facing, None),
         };
         let sampling = Sampling::SampleMesh(self.sampling).keys();
         entry_table(
@@ -974,36 +1006,6 @@ impl Method for Joint {
         let starts = self.starts(a, b, pair, inputs)?;
         let frontier = self.sweep(a, b, &starts)?;
         Ok(JointRecord::of(&frontier, b))
-    }
-}
-
-impl JointRecord {
-    /// The record of a frontier whose model is `model`.
-    fn of(frontier: &joint::Frontier, model: &JointShape) -> Self {
-        let normalized = frontier.normalized();
-        let model_diameter = model.probe.diameter();
-        JointRecord {
-            scale: frontier.scale,
-            // As `joint::Frontier::scale` is made of the probe's.
-            model_scale: if model_diameter > 0.0 {
-                model_diameter * model_diameter
-            } else {
-                1.0
-            },
-            points: frontier
-                .points
-                .iter()
-                .zip(normalized)
-                .map(|(p, (intrinsic, extrinsic))| JointPoint {
-                    lambda: p.lambda,
-                    intrinsic,
-                    extrinsic,
-                    start: p.start,
-                    outer_iterations: p.outer_iterations,
-                    converged: p.converged,
-                })
-                .collect(),
-        }
     }
 }
 

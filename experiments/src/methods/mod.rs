@@ -25,7 +25,7 @@ pub use sampling::{DistancesOn, SampledSurface};
 
 use std::any::Any;
 use std::collections::hash_map::Entry;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -645,9 +645,10 @@ fn compute<M: Method>(method: &M, context: &RunContext, inputs: &Inputs) -> Resu
             .with_context(|| format!("{name}: {} against {}", shapes[i].name, shapes[j].name))
     })?;
     // The cost of the records: the pairs computed here, and the shares of the entries the
-    // known pairs came from (pairs resumed from a checkpoint have a cost no run recorded).
+    // known pairs came from (pairs resumed from a checkpoint have a cost no run recorded),
+    // summed in the entries' order, so that two runs add the same numbers in the same order.
     let mut pair_cost = Cost::measured(run.computed, comparing.elapsed().as_secs_f64());
-    let mut taken: HashMap<&str, usize> = HashMap::new();
+    let mut taken: BTreeMap<&str, usize> = BTreeMap::new();
     for entry_key in run.known.iter().filter_map(|pair| origin.get(pair)) {
         *taken.entry(entry_key.as_str()).or_default() += 1;
     }
