@@ -255,18 +255,7 @@ impl Model {
         let mut reach = to_vertex + self.small_radius;
         loop {
             let mut best: Option<(f64, Nearest)> = None;
-            let candidates = self
-                .small_tree
-                .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
-            let triangles = candidates
-                .iter()
-                .flat_map(|c| {
-                    self.small_groups[c.item as usize]
-                        .iter()
-                        .map(|&t| t as usize)
-                })
-                .chain(self.large.iter().map(|&t| t as usize));
-            for t in triangles.filter(|&t| accept(t)) {
+            for (t, _) in self.triangles_near(z, reach).filter(|&(t, _)| accept(t)) {
                 let [a, b, c] = self.triangles[t].map(|v| self.points[v as usize]);
                 let (q, inside, weights) = closest_in_triangle(z, a, b, c);
                 let d2 = vec3::dot(vec3::sub(q, z), vec3::sub(q, z));
@@ -293,6 +282,23 @@ impl Model {
         }
     }
 
+    /// The small triangles whose centre lies within `reach` of `z`, each with that distance,
+    /// and every large one (with 0): all that may hold a point within `reach − small_radius`.
+    fn triangles_near(&self, z: [f64; 3], reach: f64) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let candidates = self
+            .small_tree
+            .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
+        candidates
+            .into_iter()
+            .flat_map(move |c| {
+                let to_centre = c.distance.sqrt();
+                self.small_groups[c.item as usize]
+                    .iter()
+                    .map(move |&t| (t as usize, to_centre))
+            })
+            .chain(self.large.iter().map(|&t| (t as usize, 0.0)))
+    }
+
     fn closest_on_surface(&self, z: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
         let nearest = self.nearest_on_surface(z);
         (nearest.point, nearest.normal)
@@ -312,18 +318,7 @@ impl Model {
         };
         let mut best_d2 = nearest.distance;
         let reach = best_d2.sqrt() + self.small_radius;
-        let candidates = self
-            .small_tree
-            .within_unsorted::<SquaredEuclidean>(&z, reach * reach);
-        let triangles = candidates
-            .iter()
-            .flat_map(|c| {
-                self.small_groups[c.item as usize]
-                    .iter()
-                    .map(|&t| (t as usize, c.distance.sqrt()))
-            })
-            .chain(self.large.iter().map(|&t| (t as usize, 0.0)));
-        for (t, to_centre) in triangles {
+        for (t, to_centre) in self.triangles_near(z, reach) {
             // A triangle lies within its radius of its centre, so none of it is nearer than
             // `to_centre - radius`; one that far beyond the best (with a margin far above the
             // rounding of either distance) cannot win, and skipping it changes no result.
