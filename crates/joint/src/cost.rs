@@ -10,7 +10,7 @@ use mesh::vec3;
 
 use crate::error::JointError;
 use crate::fit::JointParams;
-use crate::model::{ClosestPoint, Model, Nearest};
+use crate::model::{ClosestPoint, Model, Nearest, vertex_normals};
 use crate::path_tensor::PathForest;
 use crate::probe::{Probe, edge_lengths};
 
@@ -157,15 +157,15 @@ pub(crate) fn linearise(
     let paths_time = started.elapsed();
     let started = Instant::now();
     let facing = params.closest == ClosestPoint::Facing;
-    let sign = if facing {
-        orientation(probe, model, z)
-    } else {
-        0.0
-    };
     let probe_normals = if facing {
         vertex_normals(z, probe.triangles())
     } else {
         vec![[0.0; 3]; z.len()]
+    };
+    let sign = if facing {
+        orientation(model, z, &probe_normals)
+    } else {
+        0.0
     };
     let (targets, mut normals): (Vec<[f64; 3]>, Vec<Option<[f64; 3]>>) = z
         .iter()
@@ -230,32 +230,14 @@ pub(crate) fn linearise(
 /// the model's nearest ones, −1 where they mostly oppose them (a start that mirrors a symmetric
 /// shape, or a probe meshed the other way round). `ClosestPoint::Facing` matches normals after
 /// this sign, so that it charges for parts folded against the rest, not for a whole mirror.
-pub(crate) fn orientation(probe: &Probe, model: &Model, z: &[[f64; 3]]) -> f64 {
+/// `normals` are the probe's at `z` (`vertex_normals`).
+pub(crate) fn orientation(model: &Model, z: &[[f64; 3]], normals: &[[f64; 3]]) -> f64 {
     let agreement: f64 = z
         .iter()
-        .zip(vertex_normals(z, probe.triangles()))
-        .map(|(&p, n)| vec3::dot(n, model.normal_near(p)))
+        .zip(normals)
+        .map(|(&p, &n)| vec3::dot(n, model.normal_near(p)))
         .sum();
     if agreement >= 0.0 { 1.0 } else { -1.0 }
-}
-
-/// Area-weighted unit normals at the points of a mesh (zero at a point on no triangle).
-fn vertex_normals(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
-    let mut normals = vec![[0.0; 3]; points.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(|v| points[v as usize]);
-        let n = vec3::cross(vec3::sub(b, a), vec3::sub(c, a));
-        for &v in t {
-            normals[v as usize] = vec3::add(normals[v as usize], n);
-        }
-    }
-    for n in &mut normals {
-        let length = vec3::norm(*n);
-        if length > 0.0 {
-            *n = vec3::scale(*n, 1.0 / length);
-        }
-    }
-    normals
 }
 
 /// Why a two-sided fit cannot run without the probe's triangles.

@@ -147,14 +147,7 @@ impl Model {
             .iter()
             .map(|t| unit(triangle_normal(t.map(|v| points[v as usize]))))
             .collect();
-        let mut point_normals = vec![[0.0; 3]; n];
-        for t in &triangles {
-            let area_normal = triangle_normal(t.map(|v| points[v as usize]));
-            for &v in t {
-                point_normals[v as usize] = vec3::add(point_normals[v as usize], area_normal);
-            }
-        }
-        point_normals.iter_mut().for_each(|m| *m = unit(*m));
+        let point_normals = vertex_normals(&points, &triangles);
         let (lo, hi) = points.iter().fold(
             ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
             |(lo, hi), p| {
@@ -361,9 +354,22 @@ impl Model {
     }
 }
 
-/// A triangle's normal with its area for length (by its corners' order).
+/// A triangle's normal, twice its area long (by its corners' order).
 fn triangle_normal([a, b, c]: [[f64; 3]; 3]) -> [f64; 3] {
-    vec3::scale(vec3::cross(vec3::sub(b, a), vec3::sub(c, a)), 0.5)
+    vec3::cross(vec3::sub(b, a), vec3::sub(c, a))
+}
+
+/// Area-weighted unit normals at the points of a mesh (zero at a point on no triangle).
+pub(crate) fn vertex_normals(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
+    let mut normals = vec![[0.0; 3]; points.len()];
+    for t in triangles {
+        let n = triangle_normal(t.map(|v| points[v as usize]));
+        for &v in t {
+            normals[v as usize] = vec3::add(normals[v as usize], n);
+        }
+    }
+    normals.iter_mut().for_each(|n| *n = unit(*n));
+    normals
 }
 
 /// `v` scaled to unit length; zero stays zero.
