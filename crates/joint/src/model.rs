@@ -20,9 +20,10 @@ pub enum ClosestPoint {
         k: usize,
     },
     /// The exact closest point among the model's triangles that face the way the deformed
-    /// probe faces at z_i (default) (their normals less than 90° apart, once the start's orientation is
-    /// known): a probe folded over to lie on the model is pulled to the side of the model it
-    /// faces, so a fold pays a misfit. Where no triangle faces that way, `Surface`'s point.
+    /// probe faces at z_i, their normals less than 90° apart once the whole probe's orientation
+    /// is known (default): a probe folded over to lie on the model is pulled to the side of the
+    /// model it faces, so a fold pays a misfit. Where no triangle faces that way, `Surface`'s
+    /// point.
     Facing,
 }
 
@@ -148,16 +149,7 @@ impl Model {
             .map(|t| unit(triangle_normal(t.map(|v| points[v as usize]))))
             .collect();
         let point_normals = vertex_normals(&points, &triangles);
-        let (lo, hi) = points.iter().fold(
-            ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-            |(lo, hi), p| {
-                (
-                    std::array::from_fn(|m| lo[m].min(p[m])),
-                    std::array::from_fn(|m| hi[m].max(p[m])),
-                )
-            },
-        );
-        let extent = vec3::distance(lo, hi);
+        let extent = mesh::BoundingBox::of(&points).diagonal();
         Ok(Self {
             points,
             triangles,

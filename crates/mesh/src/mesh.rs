@@ -26,6 +26,19 @@ pub struct BoundingBox {
 }
 
 impl BoundingBox {
+    /// The bounding box of `points` (inverted, infinite, for none).
+    pub fn of(points: &[Vec3]) -> BoundingBox {
+        let mut min = [f64::INFINITY; 3];
+        let mut max = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for k in 0..3 {
+                min[k] = min[k].min(p[k]);
+                max[k] = max[k].max(p[k]);
+            }
+        }
+        BoundingBox { min, max }
+    }
+
     /// The length of the box's diagonal.
     pub fn diagonal(&self) -> f64 {
         vec3::distance(self.min, self.max)
@@ -244,15 +257,7 @@ impl Mesh {
 
     /// The bounding box of all vertices.
     pub fn bounding_box(&self) -> BoundingBox {
-        let mut min = [f64::INFINITY; 3];
-        let mut max = [f64::NEG_INFINITY; 3];
-        for p in &self.positions {
-            for k in 0..3 {
-                min[k] = min[k].min(p[k]);
-                max[k] = max[k].max(p[k]);
-            }
-        }
-        BoundingBox { min, max }
+        BoundingBox::of(&self.positions)
     }
 
     /// All distinct undirected edges `[a, b]` with `a < b`, sorted.
